@@ -1,0 +1,234 @@
+"""The one integrator core: compiled Runge-Kutta steps for an autonomous system and,
+optionally, its tangent (variational) equations.
+
+Every time-domain result in brakelib (trajectories, Poincare sections, bifurcation
+diagrams, Lyapunov spectra) is computed by :func:`advance`. It works on a flat state
+``z = [y (n), Q (n x m, row-major)]`` where ``dy/dt = f(y)`` and ``dQ/dt = J(y) Q``
+(the variational equations used for Lyapunov spectra, Benettin et al. 1980). With
+``m = 0`` only the state is integrated.
+
+A *system* is a pair of compiled functions ``rhs(y, p, out)`` and ``jac(y, p, J)``
+with ``p`` a float64 parameter array; :mod:`brakelib.model` provides the brake's,
+tests provide exactly solvable ones (Lorenz, linear oscillators).
+
+Two methods share the driver interface:
+
+- ``RK4`` (method 0): classical fixed-step fourth-order Runge-Kutta.
+- ``DOPRI5`` (method 1): the Dormand-Prince 5(4) embedded pair with the standard
+  step-size controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4), error
+  measured on the state components only, RMS norm with ``atol + rtol |y|``.
+
+Workspace layout (``ws``, shape (10, dim)): on entry to :func:`advance`, ``ws[0]``
+must hold ``dz/dt`` at ``z`` (call :func:`init_workspace`). On return ``ws[0]`` holds
+the derivative at the new point, ``ws[8]`` the old state and ``ws[9]`` the old
+derivative, so callers can interpolate inside the step (:func:`hermite`) without
+extra right-hand-side evaluations (:func:`hermite_between`). Kernels never allocate.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+RK4 = 0
+DOPRI5 = 1
+METHODS = {"rk4": RK4, "dopri5": DOPRI5}
+
+# Status codes returned by compiled drivers; the Python layer turns them into errors.
+OK = 0
+DIVERGED = 1
+STEP_UNDERFLOW = 2
+STATUS_MESSAGES = {
+    DIVERGED: "integration diverged (state not finite or beyond the blow-up limit); "
+    "reduce the step dt (the stick zone is stiff) or check the parameters",
+    STEP_UNDERFLOW: "adaptive step size fell below the minimum; the problem is too stiff for "
+    "the requested tolerance",
+}
+
+WS_ROWS = 10
+
+
+@njit(cache=True)
+def deriv(rhs, jac, n, m, z, p, out, J):
+    """dz/dt for z = [y, Q]: out[:n] = f(y), out[n:] = J(y) Q (Q is n x m row-major)."""
+    rhs(z[:n], p, out[:n])
+    if m > 0:
+        jac(z[:n], p, J)
+        for i in range(n):
+            for k in range(m):
+                s = 0.0
+                for j in range(n):
+                    s += J[i, j] * z[n + j * m + k]
+                out[n + i * m + k] = s
+
+
+@njit(cache=True)
+def init_workspace(rhs, jac, n, m, z, p, ws, J):
+    """Fill ws[0] with dz/dt at z (required before the first :func:`advance`)."""
+    deriv(rhs, jac, n, m, z, p, ws[0], J)
+
+
+# Dormand-Prince 5(4) tableau.
+_C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31, _A32 = 3.0 / 40.0, 9.0 / 40.0
+_A41, _A42, _A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+_A51, _A52, _A53, _A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+_A61, _A62, _A63, _A64, _A65 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0
+_B1, _B3, _B4, _B5, _B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+_E1, _E3, _E4, _E5, _E6, _E7 = (
+    71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0,
+)
+
+
+@njit(cache=True)
+def _rk4(rhs, jac, n, m, z, p, h, ws, J):
+    dim = z.shape[0]
+    k1, k2, k3, k4, tmp = ws[0], ws[1], ws[2], ws[3], ws[4]
+    for i in range(dim):
+        tmp[i] = z[i] + 0.5 * h * k1[i]
+    deriv(rhs, jac, n, m, tmp, p, k2, J)
+    for i in range(dim):
+        tmp[i] = z[i] + 0.5 * h * k2[i]
+    deriv(rhs, jac, n, m, tmp, p, k3, J)
+    for i in range(dim):
+        tmp[i] = z[i] + h * k3[i]
+    deriv(rhs, jac, n, m, tmp, p, k4, J)
+    old, fold = ws[8], ws[9]
+    for i in range(dim):
+        old[i] = z[i]
+        fold[i] = k1[i]
+        z[i] = z[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    deriv(rhs, jac, n, m, z, p, ws[0], J)
+
+
+@njit(cache=True)
+def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
+    """One Dormand-Prince trial step from z into ws[7]; returns the error norm."""
+    dim = z.shape[0]
+    k1, k2, k3, k4, k5, k6, tmp, y5 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
+    for i in range(dim):
+        tmp[i] = z[i] + h * _A21 * k1[i]
+    deriv(rhs, jac, n, m, tmp, p, k2, J)
+    for i in range(dim):
+        tmp[i] = z[i] + h * (_A31 * k1[i] + _A32 * k2[i])
+    deriv(rhs, jac, n, m, tmp, p, k3, J)
+    for i in range(dim):
+        tmp[i] = z[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
+    deriv(rhs, jac, n, m, tmp, p, k4, J)
+    for i in range(dim):
+        tmp[i] = z[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
+    deriv(rhs, jac, n, m, tmp, p, k5, J)
+    for i in range(dim):
+        tmp[i] = z[i] + h * (_A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i])
+    deriv(rhs, jac, n, m, tmp, p, k6, J)
+    for i in range(dim):
+        y5[i] = z[i] + h * (_B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i])
+    deriv(rhs, jac, n, m, y5, p, tmp, J)  # k7 (FSAL) in tmp
+    err = 0.0
+    for i in range(n):
+        e = h * (_E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * tmp[i])
+        sc = atol + rtol * max(abs(z[i]), abs(y5[i]))
+        err += (e / sc) ** 2
+    return math.sqrt(err / n)
+
+
+@njit(cache=True)
+def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
+    """Advance z in place by one (accepted) step; returns (h_taken, h_next).
+
+    ``method`` is RK4 (``h`` is the fixed step, returned twice) or DOPRI5 (``h`` is a
+    first try; the step is shrunk until the error norm is <= 1). A DOPRI5 step that
+    cannot be accepted above ``hmin`` returns h_taken = -1.
+    """
+    if method == RK4:
+        _rk4(rhs, jac, n, m, z, p, h, ws, J)
+        return h, h
+    dim = z.shape[0]
+    while True:
+        err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol)
+        if err <= 1.0:
+            fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-0.2)))
+            old, fold, y5, k7 = ws[8], ws[9], ws[7], ws[6]
+            for i in range(dim):
+                old[i] = z[i]
+                fold[i] = ws[0, i]
+                z[i] = y5[i]
+                ws[0, i] = k7[i]
+            return h, h * fac
+        h = h * max(0.2, 0.9 * err ** (-0.2))
+        if h < hmin:
+            return -1.0, h
+
+
+@njit(cache=True, inline="always")
+def hermite_between(y0, f0, y1, f1, h, s):
+    """Cubic Hermite interpolation between (y0, f0) and (y1, f1) over a step h."""
+    s2 = s * s
+    s3 = s2 * s
+    return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * f0 + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * f1
+
+
+@njit(cache=True)
+def diverged(z, n, limit):
+    """True when a state component is not finite or beyond ``limit`` in magnitude."""
+    for i in range(n):
+        v = z[i]
+        if not (abs(v) <= limit):  # catches NaN
+            return True
+    return False
+
+
+@njit(cache=True)
+def integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J):
+    """Integrate from t = 0 and record z[:n] at the increasing times ``t_out`` (>= 0)
+    into the rows of ``Z_out`` by Hermite interpolation inside each step.
+    Returns (status, number of accepted steps)."""
+    t = 0.0
+    k = 0
+    nout = t_out.shape[0]
+    while k < nout and t_out[k] <= 0.0:
+        for i in range(n):
+            Z_out[k, i] = z[i]
+        k += 1
+    steps = 0
+    t_end = t_out[nout - 1]
+    while k < nout:
+        if method == RK4 and t + h > t_end:
+            h_try = t_end - t
+        else:
+            h_try = h
+        h_taken, h_next = advance(rhs, jac, n, m, z, p, h_try, method, rtol, atol, hmin, ws, J)
+        if h_taken < 0:
+            return STEP_UNDERFLOW, steps
+        steps += 1
+        if diverged(z, n, limit):
+            return DIVERGED, steps
+        t_new = t + h_taken
+        while k < nout and t_out[k] <= t_new:
+            s = (t_out[k] - t) / h_taken
+            for i in range(n):
+                Z_out[k, i] = hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h_taken, s)
+            k += 1
+        t = t_new
+        if method != RK4:
+            h = h_next
+            if t + h > t_end:
+                h = max(t_end - t, hmin)
+    return OK, steps
+
+
+def new_workspace(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Allocate the (ws, J) pair the kernels need for an n-state system with m
+    tangent vectors."""
+    dim = n + n * m
+    return np.zeros((WS_ROWS, dim)), np.zeros((n, n))
+
+
+def method_code(method: str) -> int:
+    """Map a method name ("rk4" or "dopri5") to its kernel code, with a clear error."""
+    try:
+        return METHODS[method]
+    except KeyError:
+        raise ValueError(f"method={method!r}: must be one of {', '.join(METHODS)}") from None

@@ -1,0 +1,308 @@
+"""Equations of motion of the two-mode brake squeal model, eqs. (1)-(5).
+
+State y = [y_a, y_b, dy_a/dt, dy_b/dt] (m, m, m/s, m/s). With the sliding ratio of
+eq. (2), zeta = (V_c,o + delta_a cos(theta) dy_a/dt) / V with V_c,o = V sin(theta_A),
+eq. (3)-(4) read
+
+    m_a y_a'' + c_a y_a' + k_a y_a = -F_N sin(theta) - F_f cos(theta)
+    m_b y_b'' + c_b y_b' + k_b y_b = F_N
+    F_N = k_H (y_a sin(theta) - y_b),   F_f = delta_a mu(zeta) (N + F_N)
+
+with mu from eq. (5). The paper's contact is bilateral (N + F_N may go negative,
+i.e. tensile); ``Params.unilateral`` clamps the contact force at zero instead.
+
+This module provides the compiled right-hand side and its analytical Jacobian
+(for :mod:`brakelib.integrate`), the static equilibrium, the linearised M, C, K
+about it, and :func:`simulate`, the reader-level trajectory call.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from . import integrate as _int
+from .friction import dmu_kernel, mu_kernel
+from .presets import Params
+
+__all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
+           "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
+           "initial_state", "blowup_limit", "NSTATE"]
+
+NSTATE = 4
+# Layout of the packed parameter vector used by the kernels.
+(I_MA, I_MB, I_KA, I_KB, I_CA, I_CB, I_KH, I_ST, I_CT, I_DA, I_MUS, I_MUK, I_AL, I_BE, I_N, I_V,
+ I_Z0, I_UNI) = range(18)
+NPAR = 18
+
+
+def pack(params: Params) -> np.ndarray:
+    """The float64 parameter vector the compiled kernels read."""
+    p = np.empty(NPAR)
+    p[I_MA], p[I_MB], p[I_KA], p[I_KB] = params.m_a, params.m_b, params.k_a, params.k_b
+    p[I_CA], p[I_CB], p[I_KH] = params.c_a, params.c_b, params.k_H
+    p[I_ST], p[I_CT] = math.sin(params.theta), math.cos(params.theta)
+    p[I_DA], p[I_MUS], p[I_MUK] = params.delta_a, params.mu_s, params.mu_k
+    p[I_AL], p[I_BE], p[I_N], p[I_V] = params.alpha_mu, params.beta_mu, params.N, params.V
+    p[I_Z0] = math.sin(params.theta_A)
+    p[I_UNI] = 1.0 if params.unilateral else 0.0
+    return p
+
+
+@njit(cache=True)
+def rhs(y, p, out):
+    """Eqs. (2)-(5) as a first-order system: out = dy/dt (SI units)."""
+    st, ct, da = p[I_ST], p[I_CT], p[I_DA]
+    zeta = p[I_Z0] + da * ct * y[2] / p[I_V]
+    fn = p[I_KH] * (y[0] * st - y[1])
+    if p[I_UNI] > 0.0 and p[I_N] + fn < 0.0:
+        fn = -p[I_N]
+    ff = da * mu_kernel(zeta, p[I_MUS], p[I_MUK], p[I_AL], p[I_BE]) * (p[I_N] + fn)
+    out[0] = y[2]
+    out[1] = y[3]
+    out[2] = (-p[I_CA] * y[2] - p[I_KA] * y[0] - fn * st - ff * ct) / p[I_MA]
+    out[3] = (-p[I_CB] * y[3] - p[I_KB] * y[1] + fn) / p[I_MB]
+
+
+@njit(cache=True)
+def jac(y, p, J):
+    """Analytical Jacobian d(rhs)/dy of :func:`rhs` (4 x 4, written into J)."""
+    st, ct, da, kh = p[I_ST], p[I_CT], p[I_DA], p[I_KH]
+    zeta = p[I_Z0] + da * ct * y[2] / p[I_V]
+    fn = kh * (y[0] * st - y[1])
+    g = 1.0  # d(F_N)/d(k_H (y_a sin - y_b)): 0 once the contact has separated
+    if p[I_UNI] > 0.0 and p[I_N] + fn < 0.0:
+        fn = -p[I_N]
+        g = 0.0
+    mu = mu_kernel(zeta, p[I_MUS], p[I_MUK], p[I_AL], p[I_BE])
+    dmu = dmu_kernel(zeta, p[I_MUS], p[I_MUK], p[I_AL], p[I_BE])
+    load = p[I_N] + fn
+    ma, mb = p[I_MA], p[I_MB]
+    J[0, 0] = 0.0
+    J[0, 1] = 0.0
+    J[0, 2] = 1.0
+    J[0, 3] = 0.0
+    J[1, 0] = 0.0
+    J[1, 1] = 0.0
+    J[1, 2] = 0.0
+    J[1, 3] = 1.0
+    # F_f = da mu load: dF_f/dy_a = da mu g kh st, dF_f/dy_b = -da mu g kh,
+    # dF_f/dv_a = da dmu (da ct / V) load = dmu ct load / V
+    J[2, 0] = (-p[I_KA] - g * kh * st * st - ct * da * mu * g * kh * st) / ma
+    J[2, 1] = (g * kh * st + ct * da * mu * g * kh) / ma
+    J[2, 2] = (-p[I_CA] - ct * ct * dmu * load / p[I_V]) / ma
+    J[2, 3] = 0.0
+    J[3, 0] = g * kh * st / mb
+    J[3, 1] = (-p[I_KB] - g * kh) / mb
+    J[3, 2] = 0.0
+    J[3, 3] = -p[I_CB] / mb
+
+
+def sliding_ratio(params: Params, v_a) -> np.ndarray:
+    """Eq. (2): zeta = (V_c,o + delta_a cos(theta) dy_a/dt) / V (dimensionless)."""
+    return (params.V_c + params.delta_a * math.cos(params.theta) * np.asarray(v_a)) / params.V
+
+
+def contact_force(params: Params, y_a, y_b) -> np.ndarray:
+    """Total contact force N + F_N of eq. (4), N (clamped at 0 if unilateral)."""
+    total = params.N + params.k_H * (np.asarray(y_a) * math.sin(params.theta) - np.asarray(y_b))
+    return np.maximum(total, 0.0) if params.unilateral else total
+
+
+def friction_coefficient(params: Params, v_a) -> np.ndarray:
+    """mu(zeta(t)) of eq. (5) along a velocity history."""
+    from .friction import mu
+
+    return mu(sliding_ratio(params, v_a), params)
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """Static equilibrium (dy/dt = 0) of eqs. (3)-(4): y_a, y_b in m, with the
+    equilibrium sliding ratio zeta_0 = sin(theta_A) and friction mu_0 = mu(zeta_0)."""
+
+    y: np.ndarray
+    zeta0: float
+    mu0: float
+    contact_force: float
+
+
+def equilibrium(params: Params) -> Equilibrium:
+    """Solve K(mu_0) y = -delta_a mu_0 N cos(theta) e_a for the static state.
+
+    At rest zeta = sin(theta_A) and mu = mu_0 is constant, so eqs. (3)-(4) are linear
+    in (y_a, y_b). Raises if the static stiffness matrix is singular.
+    """
+    from .friction import mu
+
+    z0 = math.sin(params.theta_A)
+    mu0 = mu(z0, params)
+    K = _stiffness(params, mu0)
+    F = np.array([-params.delta_a * mu0 * params.N * math.cos(params.theta), 0.0])
+    if abs(np.linalg.det(K)) < 1e-14 * np.abs(K).max() ** 2:
+        raise ValueError("static stiffness matrix is singular: no unique equilibrium")
+    ya, yb = np.linalg.solve(K, F)
+    y = np.array([ya, yb, 0.0, 0.0])
+    return Equilibrium(y=y, zeta0=z0, mu0=mu0, contact_force=float(contact_force(params, ya, yb)))
+
+
+def _stiffness(params: Params, mu_val: float) -> np.ndarray:
+    s, c, d, kh = math.sin(params.theta), math.cos(params.theta), params.delta_a, params.k_H
+    return np.array([
+        [params.k_a + kh * s * s + d * mu_val * kh * s * c, -kh * s - d * mu_val * kh * c],
+        [-kh * s, params.k_b + kh],
+    ])
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """M y'' + C y' + K y = 0 about the equilibrium (2 x 2 matrices, SI units).
+
+    ``C`` includes the friction-slope damping cos^2(theta) N mu'(zeta_0) / V on
+    mode a; ``C_structural`` is diag(c_a, c_b) alone. ``K`` is the friction-coupled
+    stiffness of eq. (8), K_11 = k_a + k_H f(mu, theta). ``A`` is the 4 x 4
+    first-order matrix (equal to the Jacobian of :func:`rhs` at equilibrium).
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    C_structural: np.ndarray
+    K: np.ndarray
+    A: np.ndarray
+    mu: float
+    friction_slope_damping: float
+
+
+def linearise(params: Params, mu_value: float | None = None) -> Linearisation:
+    """Linearise eqs. (3)-(5) about the static equilibrium.
+
+    ``mu_value`` replaces mu_0 = mu(sin theta_A) in the stiffness (the paper's
+    closed forms use mu_s there); the friction-slope damping uses mu'(zeta_0).
+    """
+    from .friction import dmu_dzeta
+
+    eq = equilibrium(params)
+    m = eq.mu0 if mu_value is None else float(mu_value)
+    M = np.diag([params.m_a, params.m_b])
+    Cs = np.diag([params.c_a, params.c_b])
+    slope = math.cos(params.theta) ** 2 * eq.contact_force * dmu_dzeta(eq.zeta0, params) / params.V
+    C = Cs + np.diag([slope, 0.0])
+    K = _stiffness(params, m)
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -Minv @ C]])
+    return Linearisation(M=M, C=C, C_structural=Cs, K=K, A=A, mu=m, friction_slope_damping=slope)
+
+
+def initial_state(params: Params, v_a0: float | None = None) -> np.ndarray:
+    """Equilibrium displaced by a sprag-mode velocity v_a0 (m/s). Default: Table 1's
+    initial sprag mode velocity (0.01 m/s fundamental, 0.001 m/s real brake),
+    chosen from the preset name, else 1% of V."""
+    if v_a0 is None:
+        v_a0 = {"fundamental": 0.01, "real": 0.001}.get(params.name.rstrip("*"), 0.01 * params.V)
+    y = equilibrium(params).y.copy()
+    y[2] += v_a0
+    return y
+
+
+def natural_period(params: Params) -> float:
+    """Sprag mode natural period 2 pi / sqrt(k_a / m_a), s (sets the default step)."""
+    return 2 * math.pi / math.sqrt(params.k_a / params.m_a)
+
+
+def stick_rate(params: Params) -> float:
+    """Largest rate of the stick zone, |d(friction damping)/dv| / m_a ~ mu_s alpha N
+    cos^2(theta) / (V m_a), 1/s. RK4 is stable only for dt below ~2.78 / rate."""
+    return params.mu_s * params.alpha_mu * params.N * math.cos(params.theta) ** 2 / (params.V * params.m_a)
+
+
+def default_dt(params: Params) -> float:
+    """A fixed step resolving both the squeal period (>= 200 steps) and the stiff
+    stick zone (dt <= 1 / stick rate, RK4's stability limit is 2.78 / rate)."""
+    return min(natural_period(params) / 200.0, 1.0 / stick_rate(params))
+
+
+def blowup_limit(params: Params) -> float:
+    """|state| above which an integration is declared divergent: 1e6 times the
+    static deflection N / k_a plus the velocity scale V (any physical motion of
+    this model stays many orders of magnitude below)."""
+    return 1e6 * (params.N / params.k_a + params.V)
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A trajectory of eqs. (1)-(5).
+
+    Attributes: ``t`` (s), ``y`` (shape (len(t), 4): y_a, y_b in m, velocities in
+    m/s), ``zeta`` sliding ratio, ``mu`` friction coefficient, ``contact_force``
+    N + F_N (N), ``steps`` accepted integrator steps, and diagnostics the paper does
+    not report: ``min_contact_force`` (N; negative means the bilateral contact went
+    tensile, i.e. the pad would have separated), ``tensile_fraction`` and
+    ``negative_sliding_fraction`` (fractions of the sampled time with N + F_N < 0 and
+    with zeta < 0, after ``t_transient``).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    zeta: np.ndarray
+    mu: np.ndarray
+    contact_force: np.ndarray
+    steps: int
+    method: str
+    dt: float
+    params: Params
+    min_contact_force: float
+    tensile_fraction: float
+    negative_sliding_fraction: float
+
+    @property
+    def v_a(self) -> np.ndarray:
+        """Sprag mode velocity dy_a/dt, m/s."""
+        return self.y[:, 2]
+
+
+def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, method: str = "rk4",
+             rtol: float = 1e-8, atol: float = 1e-12, n_out: int = 4001, t_transient: float = 0.0,
+             t_out=None) -> Simulation:
+    """Integrate eqs. (1)-(5) from ``y0`` (default :func:`initial_state`) to ``t_end`` (s).
+
+    ``method`` "rk4" (fixed step ``dt``, default :func:`default_dt`) or "dopri5"
+    (adaptive, ``rtol``/``atol``; ``dt`` is the first try). Samples at ``n_out``
+    evenly spaced times in [t_transient, t_end] (or at the given ``t_out``) by
+    Hermite interpolation inside steps. Raises ``RuntimeError`` if the integration
+    diverges.
+    """
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end={t_end!r}: must be > 0 (s)")
+    if not 0 <= t_transient < t_end:
+        raise ValueError(f"t_transient={t_transient!r}: must satisfy 0 <= t_transient < t_end")
+    code = _int.method_code(method)
+    dt = default_dt(params) if dt is None else float(dt)
+    if not dt > 0:
+        raise ValueError(f"dt={dt!r}: must be > 0 (s)")
+    y = initial_state(params) if y0 is None else np.array(y0, dtype=float)
+    if y.shape != (NSTATE,) or not np.all(np.isfinite(y)):
+        raise ValueError(f"y0={y0!r}: must be 4 finite numbers (y_a, y_b, v_a, v_b)")
+    if t_out is None:
+        t_out = np.linspace(t_transient, t_end, int(n_out))
+    else:
+        t_out = np.asarray(t_out, dtype=float)
+        if t_out.ndim != 1 or t_out.size < 1 or np.any(np.diff(t_out) <= 0) or t_out[0] < 0:
+            raise ValueError("t_out must be increasing times >= 0")
+    p = pack(params)
+    ws, J = _int.new_workspace(NSTATE, 0)
+    _int.init_workspace(rhs, jac, NSTATE, 0, y, p, ws, J)
+    Y = np.empty((t_out.size, NSTATE))
+    status, steps = _int.integrate_sampled(rhs, jac, NSTATE, 0, y, p, dt, code, rtol, atol, 1e-14 * t_end,
+                                           blowup_limit(params), t_out, Y, ws, J)
+    if status != _int.OK:
+        raise RuntimeError(f"simulate({params.name}, mu_s={params.mu_s}): {_int.STATUS_MESSAGES[status]}")
+    zeta = sliding_ratio(params, Y[:, 2])
+    fc = contact_force(params, Y[:, 0], Y[:, 1])
+    sel = t_out >= t_transient
+    return Simulation(
+        t=t_out, y=Y, zeta=zeta, mu=friction_coefficient(params, Y[:, 2]), contact_force=fc, steps=int(steps),
+        method=method, dt=dt, params=params, min_contact_force=float(fc[sel].min()),
+        tensile_fraction=float(np.mean(fc[sel] < 0)), negative_sliding_fraction=float(np.mean(zeta[sel] < 0)),
+    )

@@ -1,0 +1,362 @@
+"""Parameters of the two-mode brake squeal model (paper Table 1) and the decisions
+the paper leaves open.
+
+Every symbol of Table 1 is a field of one immutable record, :class:`Params`, in SI
+units (angles in radians, brake pressure in psi as in the paper). Two presets,
+``fundamental`` and ``real``, hold Table 1's columns. Derived quantities that Table 1
+also lists (zeta_c, k_mu1, k_mu2) are *not* stored: they are computed from the
+friction law (:mod:`brakelib.friction`) so that they cannot disagree with it.
+
+Decisions on the paper's ambiguities (each is a parameter the reader can change;
+the book's *model* chapter repeats the evidence):
+
+``delta_a = -1`` (sliding direction)
+    The text of eq. (2) says delta_a = +1. With +1, f(mu, theta) = sin^2(theta)
+    (1 + mu / tan(theta)) > 0 for every mu > 0, so the discriminant Delta of eq. (8)
+    stays positive, stiffness mode coupling never occurs and eq. (19) gives a
+    negative mu_crit for both presets (-0.94 fundamental, -0.68 real). The paper's
+    own spragging condition tan(theta) < -delta_a mu can only hold with
+    delta_a = -1, and only then do eq. (19) (0.52 and 0.33) and the reported onset
+    of coupling near mu = 0.45 exist. Both presets therefore use delta_a = -1.
+
+``theta_A`` of the fundamental model (nominal angle of attack)
+    Table 1 gives theta_A = 0, but then the equilibrium sliding ratio is zero,
+    mu(0) = 0, eq. (22) is 0/0 and there is no falling-branch oscillation, while
+    Table 1 lists k_mu2 = -5.62e-5 and section 3.1 describes oscillation on the
+    falling branch. Inverting the paper's own formulas gives two candidates
+    (:func:`theta_A_candidates`): eq. (22) = -5.62e-5 at mu_s = 0.5 gives
+    theta_A = 31.5 mrad; the text's friction-slope damping
+    k_mu2 N / (zeta_c V) = -0.99 Ns/m at mu_s = 0.85 gives 179 mrad.
+    See ``FUNDAMENTAL_THETA_A`` for the choice and its evidence.
+
+Brake pressure (real brake)
+    Eq. (29) gives k_H(p) = k_H0 p^(1/2). The paper says m_b and k_b also depend on
+    p "as detailed in [18]" without giving the law. :class:`PressureModel` scales
+    k_H, k_b and m_b as powers of p / p_ref; the default keeps m_b and k_b fixed
+    (exponents 0), so that only eq. (29) acts. Change the exponents to test other
+    laws.
+
+Damping scale (real brake)
+    Section 3.2 varies damping keeping c_b = 3.613 c_a; :meth:`Params.with_damping`
+    does that.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+__all__ = [
+    "FIELDS",
+    "Params",
+    "PressureModel",
+    "DEFAULT_PRESSURE_MODEL",
+    "FUNDAMENTAL_THETA_A",
+    "fundamental",
+    "real",
+    "preset",
+    "PRESETS",
+    "theta_A_candidates",
+]
+
+
+@dataclass(frozen=True)
+class FieldInfo:
+    """Description of one parameter: paper symbol, SI unit, allowed range."""
+
+    name: str
+    symbol: str
+    unit: str
+    description: str
+    allowed: str
+
+
+#: One row per field of :class:`Params`: the paper's symbol, its unit and the
+#: range the validator enforces.
+FIELDS: dict[str, FieldInfo] = {
+    f.name: f
+    for f in [
+        FieldInfo("m_a", "m_a", "kg", "modal mass of sprag mode a", "> 0"),
+        FieldInfo("m_b", "m_b", "kg", "modal mass of mode b", "> 0"),
+        FieldInfo("k_a", "k_a", "N/m", "modal stiffness of mode a", "> 0"),
+        FieldInfo("k_b", "k_b", "N/m", "modal stiffness of mode b", "> 0"),
+        FieldInfo("c_a", "c_a", "N s/m", "modal damping of mode a", ">= 0"),
+        FieldInfo("c_b", "c_b", "N s/m", "modal damping of mode b", ">= 0"),
+        FieldInfo("k_H", "k_H", "N/m", "contact stiffness", "> 0"),
+        FieldInfo("theta", "θ", "rad", "sprag angle", "0 < theta < pi/2"),
+        FieldInfo("theta_A", "θ_A", "rad", "nominal pad angle of attack", "0 <= theta_A < pi/2"),
+        FieldInfo("delta_a", "δ_a", "1", "sliding direction", "-1 or +1"),
+        FieldInfo("mu_s", "μ_s", "1", "static friction coefficient", "> 0"),
+        FieldInfo("mu_k", "μ_k", "1", "kinetic friction ratio (of static)", "0 < mu_k < 1"),
+        FieldInfo("alpha_mu", "α_μ", "1", "friction curve steepness (eq. 5)", "> 0"),
+        FieldInfo("beta_mu", "β_μ", "1", "friction curve decay (eq. 5)", "> 0"),
+        FieldInfo("N", "N", "N", "nominal normal load", "> 0"),
+        FieldInfo("V", "V", "m/s", "nominal sliding velocity", "> 0"),
+        FieldInfo("p", "p", "psi", "brake pressure", "> 0"),
+    ]
+}
+
+_POSITIVE = ("m_a", "m_b", "k_a", "k_b", "k_H", "N", "V", "alpha_mu", "beta_mu", "mu_s", "p")
+_NONNEG = ("c_a", "c_b")
+
+
+def _check_float(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name}={value!r}: must be a number ({FIELDS[name].allowed})")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r}: must be a number ({FIELDS[name].allowed})") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name}={value!r}: must be finite ({FIELDS[name].allowed})")
+    return v
+
+
+@dataclass(frozen=True)
+class PressureModel:
+    """How brake pressure p (psi) changes the real brake's parameters.
+
+    Each of k_H, k_b and m_b scales as (p / p_ref)^exponent from its value at the
+    reference pressure. ``k_H_exp = 0.5`` is eq. (29), k_H = k_H0 p^(1/2). The paper
+    leaves the laws for k_b and m_b to its ref. [18]; the default exponents 0 keep
+    them fixed. Units: exponents are dimensionless.
+    """
+
+    k_H_exp: float = 0.5
+    k_b_exp: float = 0.0
+    m_b_exp: float = 0.0
+
+    def scale(self, params: "Params", p_new: float) -> dict[str, float]:
+        """Changes that move ``params`` from its pressure to ``p_new`` (psi)."""
+        r = p_new / params.p
+        return {
+            "k_H": params.k_H * r**self.k_H_exp,
+            "k_b": params.k_b * r**self.k_b_exp,
+            "m_b": params.m_b * r**self.m_b_exp,
+        }
+
+
+DEFAULT_PRESSURE_MODEL = PressureModel()
+
+
+@dataclass(frozen=True)
+class Params:
+    """Every parameter of eqs. (1)-(5) and Table 1, SI units, angles in radians.
+
+    Construct from a preset (:func:`fundamental`, :func:`real`) and derive variants
+    with :meth:`replace`, :meth:`with_damping` or :meth:`at_pressure`. Every field is
+    validated on construction; a bad value raises ``ValueError`` naming the field,
+    the value and the allowed range (see :data:`FIELDS`).
+
+    ``unilateral`` is a model option, not a paper symbol: when true the contact
+    force N + F_N cannot become tensile (the pad separates). The paper's model is
+    bilateral (default false).
+    """
+
+    m_a: float
+    m_b: float
+    k_a: float
+    k_b: float
+    c_a: float
+    c_b: float
+    k_H: float
+    theta: float
+    theta_A: float
+    delta_a: float
+    mu_s: float
+    mu_k: float
+    alpha_mu: float
+    beta_mu: float
+    N: float
+    V: float
+    p: float
+    unilateral: bool = False
+    name: str = field(default="custom", compare=False)
+
+    def __post_init__(self) -> None:
+        for k in FIELDS:
+            object.__setattr__(self, k, _check_float(k, getattr(self, k)))
+        for k in _POSITIVE:
+            if not getattr(self, k) > 0:
+                raise ValueError(f"{k}={getattr(self, k)!r}: must be > 0")
+        for k in _NONNEG:
+            if not getattr(self, k) >= 0:
+                raise ValueError(f"{k}={getattr(self, k)!r}: must be >= 0")
+        if not 0 < self.theta < math.pi / 2:
+            raise ValueError(f"theta={self.theta!r}: must satisfy 0 < theta < pi/2 (radians)")
+        if not 0 <= self.theta_A < math.pi / 2:
+            raise ValueError(f"theta_A={self.theta_A!r}: must satisfy 0 <= theta_A < pi/2 (radians)")
+        if not 0 < self.mu_k < 1:
+            raise ValueError(f"mu_k={self.mu_k!r}: must satisfy 0 < mu_k < 1")
+        if self.delta_a not in (-1.0, 1.0):
+            raise ValueError(f"delta_a={self.delta_a!r}: must be -1 or +1")
+        if not isinstance(self.unilateral, bool):
+            raise ValueError(f"unilateral={self.unilateral!r}: must be true or false")
+
+    # -- derived, read-only -------------------------------------------------
+    @property
+    def theta_deg(self) -> float:
+        """Sprag angle in degrees."""
+        return math.degrees(self.theta)
+
+    @property
+    def theta_A_deg(self) -> float:
+        """Angle of attack in degrees."""
+        return math.degrees(self.theta_A)
+
+    @property
+    def V_c(self) -> float:
+        """Nominal crabbing velocity V_c,o = V sin(theta_A), eq. (1), m/s."""
+        return self.V * math.sin(self.theta_A)
+
+    # -- variants -------------------------------------------------------------
+    def replace(self, **changes: Any) -> "Params":
+        """A copy with some fields changed.
+
+        Accepts ``theta_deg`` and ``theta_A_deg`` (degrees) as conveniences. A change
+        of ``p`` alone goes through :meth:`at_pressure` with the default pressure
+        model (so k_H follows eq. 29); give ``k_H`` too to override it. Unknown names
+        raise ``ValueError`` listing the valid ones.
+        """
+        changes = dict(changes)
+        for deg, rad in (("theta_deg", "theta"), ("theta_A_deg", "theta_A")):
+            if deg in changes:
+                if rad in changes:
+                    raise ValueError(f"give {rad} or {deg}, not both")
+                changes[rad] = math.radians(_check_float(rad, changes.pop(deg)))
+        allowed = set(FIELDS) | {"unilateral", "name"}
+        for k in changes:
+            if k not in allowed:
+                raise ValueError(
+                    f"unknown parameter {k!r}; valid names: {', '.join(sorted(allowed | {'theta_deg', 'theta_A_deg'}))}"
+                )
+        base = self
+        if "p" in changes:
+            p_new = _check_float("p", changes.pop("p"))
+            if not p_new > 0:
+                raise ValueError(f"p={p_new!r}: must be > 0")
+            explicit = {k: changes[k] for k in ("k_H", "k_b", "m_b") if k in changes}
+            base = self.at_pressure(p_new)
+            changes.update(explicit)
+        if "name" not in changes:
+            changes["name"] = self.name if not changes else f"{self.name}*"
+        return dataclasses.replace(base, **changes)
+
+    def at_pressure(self, p: float, model: PressureModel = DEFAULT_PRESSURE_MODEL) -> "Params":
+        """The same brake at brake pressure ``p`` (psi), using ``model`` (eq. 29)."""
+        p = _check_float("p", p)
+        if not p > 0:
+            raise ValueError(f"p={p!r}: must be > 0")
+        return dataclasses.replace(self, p=p, **model.scale(self, p))
+
+    def with_damping(self, scale: float) -> "Params":
+        """Both modal dampings multiplied by ``scale`` (so c_b / c_a is kept, e.g.
+        3.613 for the real brake as in section 3.2)."""
+        scale = float(scale)
+        if not (math.isfinite(scale) and scale >= 0):
+            raise ValueError(f"damping scale={scale!r}: must be >= 0")
+        return dataclasses.replace(self, c_a=self.c_a * scale, c_b=self.c_b * scale)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Field name -> value, in Table 1 order (JSON-ready)."""
+        d: dict[str, Any] = {k: getattr(self, k) for k in FIELDS}
+        d["unilateral"] = self.unilateral
+        return d
+
+    def table(self) -> list[dict[str, Any]]:
+        """Rows (name, symbol, unit, value, description) for display."""
+        return [
+            {"name": k, "symbol": f.symbol, "unit": f.unit, "value": getattr(self, k), "description": f.description}
+            for k, f in FIELDS.items()
+        ]
+
+
+# ---------------------------------------------------------------------------
+# The paper's numbers (Table 1 and section 3.1 text) used to pin ambiguities.
+PAPER_KMU2_FUNDAMENTAL = -5.62e-5  # Table 1, at V = 1.047 m/s, mu_s = 0.5
+PAPER_SLOPE_DAMPING_FUNDAMENTAL = -0.99  # Ns/m, section 3.1, mu_s = 0.85
+
+
+def _fundamental_table(theta_A: float) -> Params:
+    return Params(
+        m_a=1.0, m_b=0.866, k_a=17.93, k_b=2.656, c_a=0.3, c_b=0.26, k_H=20.0,
+        theta=math.radians(21.14), theta_A=theta_A, delta_a=-1.0,
+        mu_s=0.5, mu_k=0.83, alpha_mu=300.0, beta_mu=1.0,
+        N=40.0, V=1.047, p=1.0, name="fundamental",
+    )
+
+
+def theta_A_candidates() -> dict[str, float]:
+    """Angles of attack (rad) for the fundamental model implied by the paper.
+
+    - ``"table"``: Table 1 as printed, theta_A = 0.
+    - ``"kmu2"``: eq. (22) reproduces Table 1's k_mu2 = -5.62e-5 at mu_s = 0.5.
+    - ``"text"``: k_mu2 N / (zeta_c V) = -0.99 Ns/m at mu_s = 0.85 (section 3.1),
+      with eq. (22)'s k_mu2 and eq. (10)'s zeta_c.
+
+    Each is a root of the paper's own formulas, bracketed on theta_A in
+    (zeta_c, 0.6) rad: beyond the friction peak, where the chord of eq. (22) is
+    monotonic in theta_A.
+    """
+    from scipy.optimize import brentq
+
+    from .friction import k_mu2, zeta_c
+
+    base = _fundamental_table(0.0)
+
+    def kmu2_at(th: float, mu_s: float) -> float:
+        return k_mu2(base.replace(theta_A=th, mu_s=mu_s))
+
+    zc = zeta_c(base)
+    th_kmu2 = brentq(lambda th: kmu2_at(th, 0.5) - PAPER_KMU2_FUNDAMENTAL, zc, 0.6, xtol=1e-12)
+
+    def slope_damping(th: float) -> float:
+        return kmu2_at(th, 0.85) * base.N / (zc * base.V)
+
+    th_text = brentq(lambda th: slope_damping(th) - PAPER_SLOPE_DAMPING_FUNDAMENTAL, zc, 0.6, xtol=1e-12)
+    return {"table": 0.0, "kmu2": th_kmu2, "text": th_text}
+
+
+#: Decision for the fundamental model's angle of attack: which candidate of
+#: :func:`theta_A_candidates` the preset uses. See the module docstring and the
+#: book's *fundamental* chapter for the evidence (route to chaos in mu_s).
+FUNDAMENTAL_THETA_A = "kmu2"
+
+
+def fundamental(theta_A: str | float = FUNDAMENTAL_THETA_A, **changes: Any) -> Params:
+    """Table 1, first column: the fundamental two-mode model [21, 28, 18].
+
+    ``theta_A`` is a candidate name of :func:`theta_A_candidates` or a value in rad.
+    """
+    th = theta_A_candidates()[theta_A] if isinstance(theta_A, str) else float(theta_A)
+    p = _fundamental_table(th)
+    return p.replace(name="fundamental", **changes) if changes else p
+
+
+def real(**changes: Any) -> Params:
+    """Table 1, second column: the real floating-caliper brake of Park [15] at 10 psi."""
+    p = Params(
+        m_a=2.716, m_b=9.815, k_a=9.078e8, k_b=2.442e9, c_a=3.6e3, c_b=1.3e4, k_H=1.131e9,
+        theta=math.radians(17.35), theta_A=0.100, delta_a=-1.0,
+        mu_s=0.8, mu_k=0.83, alpha_mu=1000.0, beta_mu=1.0,
+        N=100.0, V=0.628, p=10.0, name="real",
+    )
+    return p.replace(name="real", **changes) if changes else p
+
+
+PRESETS = {"fundamental": fundamental, "real": real}
+
+
+def preset(name: str, **changes: Any) -> Params:
+    """A preset by name (``"fundamental"`` or ``"real"``), with optional changes."""
+    try:
+        factory = PRESETS[name]
+    except KeyError:
+        raise ValueError(f"preset={name!r}: must be one of {', '.join(PRESETS)}") from None
+    return factory(**changes)
+
+
+def params_from_mapping(base: Params, values: Mapping[str, Any]) -> Params:
+    """``base`` with the fields of ``values`` (e.g. from a TOML file) applied."""
+    return base.replace(**dict(values)) if values else base
