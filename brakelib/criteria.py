@@ -82,17 +82,27 @@ def mu_crit_stiffness_numeric(params: Params, mu_max: float = MU_MAX, n_grid: in
     return Criterion(name, float(brentq(lambda m: discriminant(params, m), grid[i], grid[i + 1], xtol=1e-14)))
 
 
-def negative_sliding_balance(params: Params, mu: float, k_mu2_fixed: float | None = None) -> float:
+def negative_sliding_balance(params: Params, mu: float, k_mu2_fixed: float | None = None,
+                             zeta_c_fixed: float | None = None) -> float:
     """c_si(mu) minus the right side of eq. (21), N s/m; its zero is mu_crit.
 
     The friction slopes at static friction mu: k_mu1 = mu(zeta_c) and, unless
     ``k_mu2_fixed`` is given, k_mu2 of eq. (22), both evaluated with mu_s = mu.
+    ``zeta_c_fixed`` replaces eq. (10)'s zeta_c in eq. (21) (the phase
+    acos(1 - zeta_c V / V_c,o) and the denominator zeta_c V) as an independent
+    parameter; k_mu1 and k_mu2 stay those of the friction law.
     """
     pm = params.replace(mu_s=mu)
     ma = modal_analysis(pm, mu)
     i = ma.unstable_mode
-    x = negative_sliding_phase(pm)
-    zc = zeta_c(pm)
+    if zeta_c_fixed is None:
+        x = negative_sliding_phase(pm)
+        zc = zeta_c(pm)
+    else:
+        zc = float(zeta_c_fixed)
+        if not (zc > 0 and pm.V_c > zc * pm.V):
+            raise ValueError(f"zeta_c={zc!r}: eq. (21) needs 0 < zeta_c V < V_c,o = {pm.V_c:.4g} m/s")
+        x = math.acos(1.0 - zc * pm.V / pm.V_c)
     k1 = k_mu1(pm)
     k2 = k_mu2(pm) if k_mu2_fixed is None else k_mu2_fixed
     rhs = ma.k_F[i].real * pm.N * ((math.sin(2 * x) - 2 * x) * (k1 - k2) / (2 * math.pi) - k2) / (zc * pm.V)
@@ -100,25 +110,36 @@ def negative_sliding_balance(params: Params, mu: float, k_mu2_fixed: float | Non
 
 
 def mu_crit_negative_sliding(params: Params, hold_k_mu2: bool = False, mu_max: float = MU_MAX,
-                             n_grid: int = 400) -> Criterion:
+                             n_grid: int = 400, k_mu2_fixed: float | None = None,
+                             zeta_c_fixed: float | None = None) -> Criterion:
     """Eq. (21): the smallest mu_s above the onset of stiffness coupling at which the
     eq. (15) limit cycle reaches negative sliding.
 
     ``hold_k_mu2`` keeps k_mu2 at the value of ``params`` as mu varies (as Table 2
-    does); by default k_mu2 follows eq. (22) at each mu.
+    does); by default k_mu2 follows eq. (22) at each mu. ``k_mu2_fixed`` holds k_mu2
+    at that value instead (implies holding); ``zeta_c_fixed`` overrides zeta_c in
+    eq. (21) (see :func:`negative_sliding_balance`).
     """
     name = "negative sliding (eq. 21)"
     try:
-        negative_sliding_phase(params)
+        if zeta_c_fixed is None:
+            negative_sliding_phase(params)
+        elif not (zeta_c_fixed > 0 and params.V_c > zeta_c_fixed * params.V):
+            raise ValueError(f"V_c,o = V sin(theta_A) = {params.V_c:.4g} m/s <= zeta_c V = "
+                             f"{zeta_c_fixed * params.V:.4g} m/s: the bilinear limit cycle cannot reach "
+                             "negative sliding (eq. 20)")
     except ValueError as e:
         return Criterion(name, None, str(e))
     stiff = mu_crit_stiffness_numeric(params, mu_max=mu_max)
     if not stiff.exists:
         return Criterion(name, None, "no stiffness mode coupling below mu = %g, so c_si stays positive" % mu_max)
-    k2 = k_mu2(params) if hold_k_mu2 else None
+    if k_mu2_fixed is not None:
+        k2 = float(k_mu2_fixed)
+    else:
+        k2 = k_mu2(params) if hold_k_mu2 else None
     lo = stiff.value * (1 + 1e-9) + 1e-12
     grid = np.linspace(lo, mu_max, n_grid)
-    vals = np.array([negative_sliding_balance(params, m, k2) for m in grid])
+    vals = np.array([negative_sliding_balance(params, m, k2, zeta_c_fixed) for m in grid])
     idx = np.nonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[0]
     if vals[0] <= 0:
         return Criterion(name, float(lo), "satisfied from the onset of stiffness coupling")
@@ -126,7 +147,8 @@ def mu_crit_negative_sliding(params: Params, hold_k_mu2: bool = False, mu_max: f
         return Criterion(name, None, f"c_si never reaches the negative-sliding damping for mu in "
                          f"({stiff.value:.4g}, {mu_max}] (normal load N too large or damping too high)")
     i = idx[0]
-    root = brentq(lambda m: negative_sliding_balance(params, m, k2), grid[i], grid[i + 1], xtol=1e-13, rtol=1e-13)
+    root = brentq(lambda m: negative_sliding_balance(params, m, k2, zeta_c_fixed), grid[i], grid[i + 1],
+                  xtol=1e-13, rtol=1e-13)
     return Criterion(name, float(root))
 
 

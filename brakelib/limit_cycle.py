@@ -17,13 +17,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.optimize import brentq
 
 from .friction import k_mu1, k_mu2, zeta_c
 from .presets import Params
 from .stability import modal_analysis
 
-__all__ = ["LimitCycle", "limit_cycle", "negative_sliding_phase", "phase_from_balance"]
+__all__ = ["LimitCycle", "limit_cycle", "negative_sliding_phase", "phase_from_balance", "SimulatedAmplitude",
+           "simulated_amplitude"]
 
 
 @dataclass(frozen=True)
@@ -82,3 +84,31 @@ def limit_cycle(params: Params, mu: float | None = None) -> LimitCycle:
     amp = (params.V_c - zc * params.V) / (math.cos(params.theta) * math.cos(x))
     neg = params.V_c > zc * params.V and amp >= params.V_c / math.cos(params.theta)
     return LimitCycle(True, "", x, amp, omega, amp / omega, neg, balance)
+
+
+@dataclass(frozen=True)
+class SimulatedAmplitude:
+    """Amplitude of a simulated squeal oscillation: ``velocity_amplitude`` is half the
+    peak-to-peak sprag velocity over the final ``window`` seconds (m/s);
+    ``growth_time`` the first time the running peak |dy_a/dt - mean| reaches
+    ``fraction`` of it (s), or None if it never does."""
+
+    velocity_amplitude: float
+    growth_time: float | None
+    window: float
+    fraction: float
+
+
+def simulated_amplitude(sim, window: float | None = None, fraction: float = 0.95) -> SimulatedAmplitude:
+    """Measure the limit-cycle amplitude and growth time of a :class:`~brakelib.model.Simulation`.
+
+    ``window`` defaults to the last 10% of the run.
+    """
+    t, v = sim.t, sim.v_a
+    window = 0.1 * (t[-1] - t[0]) if window is None else float(window)
+    tail = t >= t[-1] - window
+    mean = 0.5 * (v[tail].max() + v[tail].min())
+    amp = 0.5 * (v[tail].max() - v[tail].min())
+    hit = np.nonzero(np.abs(v - mean) >= fraction * amp)[0]
+    return SimulatedAmplitude(velocity_amplitude=float(amp), growth_time=float(t[hit[0]]) if hit.size else None,
+                              window=window, fraction=fraction)

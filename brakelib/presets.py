@@ -14,7 +14,8 @@ the book's *model* chapter repeats the evidence):
     The text of eq. (2) says delta_a = +1. With +1, f(mu, theta) = sin^2(theta)
     (1 + mu / tan(theta)) > 0 for every mu > 0, so the discriminant Delta of eq. (8)
     stays positive, stiffness mode coupling never occurs and eq. (19) gives a
-    negative mu_crit for both presets (-0.94 fundamental, -0.68 real). The paper's
+    negative mu_crit for both presets (-0.52 fundamental, -0.33 real: the sign of
+    delta_a flips the sign of eq. 19). The paper's
     own spragging condition tan(theta) < -delta_a mu can only hold with
     delta_a = -1, and only then do eq. (19) (0.52 and 0.33) and the reported onset
     of coupling near mu = 0.45 exist. Both presets therefore use delta_a = -1.

@@ -44,7 +44,7 @@ from .model import linearise
 from .presets import Params
 
 __all__ = ["spragging_factor", "discriminant", "modal_analysis", "ModalAnalysis", "effective_damping",
-           "EffectiveDamping", "full_eigenvalues"]
+           "EffectiveDamping", "full_eigenvalues", "hopf_mu", "eigen_scan", "EigenScan"]
 
 
 def spragging_factor(params: Params, mu: float | None = None) -> float:
@@ -188,3 +188,63 @@ def effective_damping(params: Params, mu: float | None = None) -> EffectiveDampi
     s2 = k_mu2(params) * scale
     return EffectiveDamping(c_si=ma.c_si, slope_stick=s1, slope_sliding=s2, c_eff_stick=ma.c_si + s1,
                             c_eff_sliding=ma.c_si + s2, squeal=bool(ma.c_si + s2 < 0))
+
+
+def hopf_mu(params: Params, mu_lo: float = 0.0, mu_hi: float = 5.0, friction_slope: bool = False,
+            n_grid: int = 1001) -> float | None:
+    """The smallest friction coefficient at which the linearised system loses stability
+    (largest real part of the 4 x 4 eigenvalues crosses zero): the Hopf bifurcation of
+    section 3.1. With ``friction_slope`` the falling-friction damping at the
+    equilibrium is included (eq. 14), else structural damping only (c_si = 0).
+    Returns None if stable over [mu_lo, mu_hi]."""
+    from scipy.optimize import brentq
+
+    def rate(m: float) -> float:
+        return float(full_eigenvalues(params, m, friction_slope=friction_slope)[0].real)
+
+    grid = np.linspace(mu_lo, mu_hi, n_grid)
+    vals = np.array([rate(m) for m in grid])
+    idx = np.nonzero((vals[:-1] < 0) & (vals[1:] >= 0))[0]
+    if idx.size == 0:
+        return None
+    i = idx[0]
+    return float(brentq(rate, grid[i], grid[i + 1], xtol=1e-13))
+
+
+@dataclass(frozen=True)
+class EigenScan:
+    """Closed-form (eq. 13) and numerical (4 x 4 ``numpy.linalg.eig``) stability over a
+    range of friction coefficients ``mu``: ``sigma_closed`` max modal growth rate and
+    ``omega_closed`` its frequency (1/s, rad/s), ``eig`` all four numerical
+    eigenvalues (sorted by real part), ``Delta``, ``c_si`` and ``c_eff`` (N s/m,
+    sliding branch) and the ``coupling`` type at each mu."""
+
+    mu: np.ndarray
+    sigma_closed: np.ndarray
+    omega_closed: np.ndarray
+    eig: np.ndarray
+    Delta: np.ndarray
+    c_si: np.ndarray
+    c_eff: np.ndarray
+    coupling: list
+
+
+def eigen_scan(params: Params, mus) -> EigenScan:
+    """Evaluate :func:`modal_analysis`, :func:`effective_damping` and
+    :func:`full_eigenvalues` on a grid of friction coefficients (mu_s set to each)."""
+    mus = np.asarray(mus, dtype=float)
+    sig, om, ev, dl, cs, ce, cp = [], [], [], [], [], [], []
+    for m in mus:
+        pm = params.replace(mu_s=float(m))
+        ma = modal_analysis(pm)
+        i = ma.unstable_mode
+        r = ma.roots[i][np.argmax(ma.roots[i].real)]
+        sig.append(r.real)
+        om.append(abs(r.imag))
+        ev.append(full_eigenvalues(pm))
+        dl.append(ma.Delta)
+        cs.append(ma.c_si)
+        ce.append(effective_damping(pm).c_eff_sliding if pm.theta_A > 0 else ma.c_si)
+        cp.append(ma.coupling)
+    return EigenScan(mu=mus, sigma_closed=np.array(sig), omega_closed=np.array(om), eig=np.array(ev),
+                     Delta=np.array(dl), c_si=np.array(cs), c_eff=np.array(ce), coupling=cp)

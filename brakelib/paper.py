@@ -1,0 +1,49 @@
+"""The paper's numbers, as printed, for the "paper" column of the reproduction report.
+
+Nothing here is used to compute anything: these values are only set beside
+brakelib's results in the book. Each entry: key -> (value, description, where).
+Lists are Lyapunov spectra as printed (units discussed in :mod:`brakelib.lyapunov`).
+"""
+from __future__ import annotations
+
+PAPER: dict[str, tuple[object, str, str]] = {
+    # Table 1, derived friction values
+    "zeta_c_fundamental": (0.021, "critical sliding ratio, fundamental", "Table 1"),
+    "zeta_c_real": (0.00748, "critical sliding ratio, real brake", "Table 1"),
+    "k_mu1_fundamental": (0.5, "stick slope k_mu1, fundamental (mu_s = 0.5)", "Table 1"),
+    "k_mu1_real": (0.8, "stick slope k_mu1, real brake", "Table 1"),
+    "k_mu2_fundamental": (-5.62e-5, "sliding slope k_mu2, fundamental (mu_s = 0.5)", "Table 1"),
+    "k_mu2_real": (-1.0e-4, "sliding slope k_mu2, real brake", "Table 1"),
+    # Section 3.1 text, fundamental model
+    "mu_coupling_fundamental": (0.453, "onset of stiffness mode coupling, fundamental", "sec. 3.1"),
+    "mu_hopf_fundamental": (0.47, "Hopf bifurcation (c_si = 0), fundamental", "sec. 3.1"),
+    "growth_time_fundamental": (7.0, "time of exponential growth at mu_s = 0.65 (s)", "sec. 3.1, Fig. 4a"),
+    "c_si_fundamental": (-0.11, "structural modal damping c_si at mu_s = 0.85 (N s/m)", "sec. 3.1"),
+    "slope_stick_fundamental": (1532.0, "stick friction-slope damping at mu_s = 0.85 (N s/m)", "sec. 3.1"),
+    "slope_sliding_fundamental": (-0.99, "sliding friction-slope damping at mu_s = 0.85 (N s/m)", "sec. 3.1"),
+    "period_low_fundamental": (4, "Poincare period at low mu_s", "sec. 3.1, Fig. 6a"),
+    "period_075_fundamental": (8, "Poincare period at mu_s = 0.75", "sec. 3.1, Fig. 6b"),
+    "period_080_fundamental": (16, "Poincare period at mu_s = 0.8", "sec. 3.1, Fig. 6c"),
+    "chaos_onset_fundamental": (0.82, "onset of chaos in mu_s", "sec. 3.1, Fig. 6a"),
+    "window_fundamental": (0.883, "periodic window in mu_s (~12 points)", "sec. 3.1"),
+    "window_period_fundamental": (12, "points in the periodic window at mu_s = 0.883", "sec. 3.1"),
+    "lyapunov_fundamental": ([0.142, 0.0, -0.167, -454.0], "Lyapunov spectrum at mu_s = 0.85", "sec. 3.1"),
+    "dimension_fundamental": (2.85, "Lyapunov dimension at mu_s = 0.85", "sec. 3.1"),
+    # Section 3.2, real brake
+    "period_nominal_real": (2, "Poincare period at nominal damping", "sec. 3.2, Fig. 10b"),
+    "period_50_real": (16, "Poincare period at 50% damping", "sec. 3.2, Fig. 10c"),
+    "lyapunov_real": ([71.0, 0.0, -1062.0, -1.61e5], "Lyapunov spectrum at 10% damping", "sec. 3.2"),
+    "dimension_real": (2.07, "Lyapunov dimension at 10% damping", "sec. 3.2"),
+    # Section 3.3
+    "fig11a_error_negative_sliding": (15.0, "max error of eq. (21) vs simulated onset, 30% damping, 0.8% N (%)",
+                                      "sec. 3.3, Fig. 11a"),
+    "fig11b_error": (25.0, "max error of the criteria vs simulated onset over pressure (%)", "sec. 3.3, Fig. 11b"),
+}
+
+
+def paper_value(key: str):
+    """The paper's value for ``key`` (raises KeyError with the known keys)."""
+    try:
+        return PAPER[key][0]
+    except KeyError:
+        raise KeyError(f"no paper value {key!r}; known: {', '.join(PAPER)}") from None

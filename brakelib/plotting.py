@@ -1,0 +1,170 @@
+"""The book's one matplotlib style and its figure helpers.
+
+Every figure of the book is drawn here so that notebooks stay thin: axes carry the
+paper's symbols and SI units. :func:`savefig` writes a PNG under
+``$BRAKELIB_FIG_DIR`` (default ``_build/figures``) as well as showing it inline.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import numpy as np
+
+from . import friction
+from .presets import Params
+
+STYLE = {
+    "figure.figsize": (7.0, 4.2),
+    "figure.dpi": 100,
+    "savefig.dpi": 120,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "font.size": 10,
+    "axes.titlesize": 10,
+    "legend.fontsize": 8,
+    "legend.frameon": False,
+    "lines.linewidth": 1.0,
+    "image.cmap": "viridis",
+}
+
+LABELS = {
+    "t": r"$t$ (s)",
+    "y_a": r"$y_a$ (m)",
+    "y_b": r"$y_b$ (m)",
+    "v_a": r"$\dot y_a$ (m/s)",
+    "v_b": r"$\dot y_b$ (m/s)",
+    "zeta": r"sliding ratio $\zeta$ (–)",
+    "mu": r"friction coefficient $\mu$ (–)",
+    "mu_s": r"static friction $\mu_s$ (–)",
+    "theta_deg": r"sprag angle $\theta$ (°)",
+    "p": r"brake pressure $p$ (psi)",
+    "damping": r"damping scale $c/c_\mathrm{nominal}$ (–)",
+    "c_a": r"$c_a$ (N s/m)",
+    "sliding_velocity": r"sliding velocity $\zeta V$ (m/s)",
+}
+STATE_NAMES = ("y_a", "y_b", "v_a", "v_b")
+
+
+def use_style() -> None:
+    """Apply the book's matplotlib style (call once per notebook)."""
+    mpl.rcParams.update(STYLE)
+
+
+def label(name: str) -> str:
+    """Axis label with symbol and unit for a quantity name."""
+    return LABELS.get(name, name)
+
+
+def savefig(fig, name: str) -> Path:
+    """Save ``fig`` as ``<BRAKELIB_FIG_DIR>/<name>.png`` and return the path."""
+    folder = Path(os.environ.get("BRAKELIB_FIG_DIR", Path(__file__).resolve().parents[1] / "_build" / "figures"))
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.png"
+    fig.savefig(path, bbox_inches="tight")
+    return path
+
+
+def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000):
+    """Figure 3: eq. (5) and its bilinear approximation eq. (9) against sliding
+    velocity zeta V (m/s) for each parameter set."""
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6))
+    for prm, ls in zip(presets, ["-", "--", ":", "-."]):
+        v = np.linspace(-0.05 * v_max, v_max, n)
+        z = v / prm.V
+        law = friction.bilinear_law(prm)
+        for ax, vmax in zip(axes, [v_max, 8 * law.zeta_c * prm.V]):
+            sel = np.abs(v) <= vmax
+            ax.plot(v[sel], friction.mu(z[sel], prm), ls, color="C0", label=f"{prm.name}: eq. (5)")
+            zz = z[sel & (z >= -law.zeta_c)]
+            ax.plot(zz * prm.V, law(zz), ls, color="C1", label=f"{prm.name}: bilinear eq. (9)")
+    axes[0].set_title(r"full range")
+    axes[1].set_title(r"near the peak $\zeta_c$")
+    for ax in axes:
+        ax.set_xlabel(label("sliding_velocity"))
+        ax.set_ylabel(label("mu"))
+    axes[0].legend()
+    fig.tight_layout()
+    return fig
+
+
+def time_histories(sims, titles: Sequence[str]):
+    """Figure 4 / 8: sprag mode velocity against time (left) and the friction
+    oscillation range mu(zeta) visited, over eq. (5) (right), one row per run."""
+    fig, axes = plt.subplots(len(sims), 2, figsize=(9.0, 2.8 * len(sims)), squeeze=False)
+    for (ax_t, ax_f), sim, title in zip(axes, sims, titles):
+        ax_t.plot(sim.t, sim.v_a, color="C0")
+        ax_t.set_xlabel(label("t"))
+        ax_t.set_ylabel(label("v_a"))
+        ax_t.set_title(title)
+        z = np.linspace(min(sim.zeta.min(), 0) - 0.01, max(sim.zeta.max(), 0.05) + 0.01, 2000)
+        ax_f.plot(z, friction.mu(z, sim.params), color="0.6", lw=0.8, label="eq. (5)")
+        ax_f.plot(sim.zeta, sim.mu, color="C3", lw=1.5, label="visited")
+        ax_f.axvline(0, color="k", lw=0.5)
+        ax_f.set_xlabel(label("zeta"))
+        ax_f.set_ylabel(label("mu"))
+        ax_f.legend(loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def phase_portraits(sims, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 2):
+    """Figure 5 / 9: phase portraits (default y_a against its velocity)."""
+    n = len(sims)
+    nrows = (n + ncols - 1) // ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.3 * nrows), squeeze=False)
+    ix, iy = STATE_NAMES.index(x), STATE_NAMES.index(y)
+    for ax, sim, title in zip(axes.flat, sims, titles):
+        ax.plot(sim.y[:, ix], sim.y[:, iy], lw=0.5, color="C0")
+        ax.set_xlabel(label(x))
+        ax.set_ylabel(label(y))
+        ax.set_title(title)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    return fig
+
+
+def eigen_loci(scan, title: str = ""):
+    """Growth rate and frequency against mu: closed form (eq. 13, lines) beside the
+    numerical eigenvalues of the 4 x 4 system (dots); Delta and c_si below."""
+    fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.0))
+    (a1, a2), (a3, a4) = axes
+    a1.plot(scan.mu, scan.sigma_closed, color="C0", label="closed form, eq. (13)")
+    a1.plot(scan.mu, scan.eig[:, 0].real, ".", ms=3, color="C3", label="numpy.linalg.eig")
+    a1.axhline(0, color="k", lw=0.5)
+    a1.set_ylabel(r"growth rate $\max\,\mathrm{Re}\,s$ (1/s)")
+    a2.plot(scan.mu, scan.omega_closed, color="C0", label="closed form")
+    a2.plot(scan.mu, np.abs(scan.eig.imag), ".", ms=3, color="C3", label="numerical (all modes)")
+    a2.set_ylabel(r"frequency $|\mathrm{Im}\,s|$ (rad/s)")
+    a3.plot(scan.mu, scan.Delta, color="C2")
+    a3.axhline(0, color="k", lw=0.5)
+    a3.set_ylabel(r"discriminant $\Delta$ (rad$^4$/s$^4$)")
+    a4.plot(scan.mu, scan.c_si, color="C4", label=r"$c_{si}$, eq. (13)")
+    a4.plot(scan.mu, scan.c_eff, "--", color="C1", label=r"$c_{eff}$ (sliding), eq. (11)")
+    a4.axhline(0, color="k", lw=0.5)
+    a4.set_ylabel(r"damping (N s/m)")
+    for ax in axes.flat:
+        ax.set_xlabel(label("mu_s"))
+    a1.legend()
+    a4.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def amplitude_comparison(mus, predicted, simulated):
+    """Eq. (15) limit-cycle velocity amplitude against simulated amplitudes."""
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ax.plot(mus, predicted, "o-", label="eq. (15)")
+    ax.plot(mus, simulated, "s--", label="simulation (half peak-to-peak)")
+    ax.set_xlabel(label("mu_s"))
+    ax.set_ylabel(r"velocity amplitude $A_a\omega$ (m/s)")
+    ax.legend()
+    fig.tight_layout()
+    return fig

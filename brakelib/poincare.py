@@ -1,0 +1,204 @@
+"""Poincare sections on a coordinate plane z[k] = value (section 3: y_b = 0.6 for the
+fundamental model, y_b = 0 for the real brake).
+
+A crossing is detected when the plane coordinate changes sign relative to ``value``
+over one integrator step (``direction`` +1: from below to above, -1: from above to
+below, 0: both). It is then located inside the step on the cubic Hermite interpolant
+built from the step's end points and derivatives (``ws[8]``, ``ws[9]`` old state and
+derivative, ``z``, ``ws[0]`` new; :func:`brakelib.integrate.hermite_between`) by
+bisection to 1e-13 of the step (about 1e-13 h), no extra right-hand-side calls. The
+Hermite interpolant is O(h^4) accurate, matching RK4. The returned points have the
+plane coordinate set to exactly ``value``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from . import integrate as _int
+
+__all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "PLANES",
+           "plane_index"]
+
+#: Names of the brake model's state coordinates.
+PLANES = {"y_a": 0, "y_b": 1, "v_a": 2, "v_b": 3}
+
+S_TOL = 1e-13
+#: Storage cap when only t_total is given (crossings beyond it are not recorded).
+MAX_POINTS = 200_000
+
+
+@njit(cache=True)
+def _g(ws, z, k, h, s, value):
+    return _int.hermite_between(ws[8, k], ws[9, k], z[k], ws[0, k], h, s) - value
+
+
+@njit(cache=True)
+def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value,
+                    direction, pts_out, t_out, ws, J):
+    """Integrate z (length n, state only) from t = 0 to at most ``t_max`` and record
+    crossings of z[k] = value after ``t_transient`` into ``pts_out`` (rows, n columns)
+    and ``t_out``, until pts_out is full. Returns (status, n_points, t_end, steps)."""
+    _int.init_workspace(rhs, jac, n, 0, z, p, ws, J)
+    npts = 0
+    cap = pts_out.shape[0]
+    t = 0.0
+    steps = 0
+    while t < t_max and npts < cap:
+        h_taken, h_next = _int.advance(rhs, jac, n, 0, z, p, h, method, rtol, atol, hmin, ws, J)
+        if h_taken < 0:
+            return _int.STEP_UNDERFLOW, npts, t, steps
+        steps += 1
+        if _int.diverged(z, n, limit):
+            return _int.DIVERGED, npts, t, steps
+        t_new = t + h_taken
+        if t_new > t_transient:
+            g0 = ws[8, k] - value
+            g1 = z[k] - value
+            up = g0 < 0.0 and g1 >= 0.0
+            down = g0 > 0.0 and g1 <= 0.0
+            if (up and direction >= 0) or (down and direction <= 0):
+                # bisection on the cubic: g(lo) has the sign of g0, g(hi) of g1
+                lo = 0.0
+                hi = 1.0
+                while hi - lo > S_TOL:
+                    mid = 0.5 * (lo + hi)
+                    gm = _g(ws, z, k, h_taken, mid, value)
+                    if (gm < 0.0) == (g0 < 0.0) and gm != 0.0:
+                        lo = mid
+                    else:
+                        hi = mid
+                s = 0.5 * (lo + hi)
+                tc = t + s * h_taken
+                if tc >= t_transient:
+                    for i in range(n):
+                        pts_out[npts, i] = _int.hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h_taken, s)
+                    pts_out[npts, k] = value
+                    t_out[npts] = tc
+                    npts += 1
+        t = t_new
+        if method != _int.RK4:
+            h = h_next
+    return _int.OK, npts, t, steps
+
+
+@dataclass(frozen=True)
+class PoincareSection:
+    """Crossings of the plane z[``index``] = ``value`` in ``direction``.
+
+    ``points`` (N, n) full state at each crossing (column ``index`` equals ``value``),
+    ``times`` (s), ``plane`` name, ``final_state`` where the integration stopped,
+    ``t_end``, ``steps``, settings ``t_transient``, ``dt``, ``method``.
+    """
+
+    points: np.ndarray
+    times: np.ndarray
+    index: int
+    plane: str
+    value: float
+    direction: int
+    t_transient: float
+    t_end: float
+    dt: float
+    method: str
+    steps: int
+    final_state: np.ndarray = field(repr=False)
+
+    def coordinates(self) -> np.ndarray:
+        """The points without the plane coordinate (N, n - 1)."""
+        return np.delete(self.points, self.index, axis=1)
+
+    def __len__(self) -> int:
+        return self.points.shape[0]
+
+
+def plane_index(plane, n: int = 4) -> tuple[int, str]:
+    """Map a coordinate name ("y_a", "y_b", "v_a", "v_b") or an index to (index, name)."""
+    if isinstance(plane, str):
+        if plane not in PLANES:
+            raise ValueError(f"plane={plane!r}: must be one of {', '.join(PLANES)} or an index")
+        return PLANES[plane], plane
+    k = int(plane)
+    if not 0 <= k < n:
+        raise ValueError(f"plane index {plane!r}: must be in 0..{n - 1}")
+    return k, f"z[{k}]"
+
+
+def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direction: int = 1,
+                            t_transient: float = 0.0, n_points: int | None = None, t_total: float | None = None,
+                            dt: float, method: str = "rk4", rtol: float = 1e-9, atol: float = 1e-12,
+                            limit: float = math.inf, plane_name: str | None = None,
+                            label: str = "system") -> PoincareSection:
+    """Poincare section of any compiled system (see :func:`poincare_section`)."""
+    y = np.array(y0, dtype=float).ravel()
+    n = y.size
+    if direction not in (-1, 0, 1):
+        raise ValueError(f"direction={direction!r}: must be +1, -1 or 0 (both)")
+    if not 0 <= index < n:
+        raise ValueError(f"index={index!r}: must be in 0..{n - 1}")
+    if n_points is None and t_total is None:
+        raise ValueError("give n_points or t_total")
+    if n_points is not None and int(n_points) < 1:
+        raise ValueError(f"n_points={n_points!r}: must be >= 1")
+    if t_total is not None and not t_total > 0:
+        raise ValueError(f"t_total={t_total!r}: must be > 0")
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt={dt!r}: must be > 0")
+    if not t_transient >= 0:
+        raise ValueError(f"t_transient={t_transient!r}: must be >= 0")
+    code = _int.method_code(method)
+    t_max = t_transient + (t_total if t_total is not None else math.inf)
+    if n_points is None:
+        cap = int(min(t_total / dt / 2 + 16, MAX_POINTS))
+    else:
+        cap = int(n_points)
+    ws, J = _int.new_workspace(n, 0)
+    pts = np.empty((cap, n))
+    ts = np.empty(cap)
+    status, npts, t_end, steps = poincare_kernel(rhs, jac, n, y, np.ascontiguousarray(p, dtype=float), float(dt),
+                                                 code, rtol, atol, 1e-14 * max(t_max if math.isfinite(t_max) else 1.0, 1.0),
+                                                 float(limit), float(t_transient), float(t_max), int(index),
+                                                 float(value), int(direction), pts, ts, ws, J)
+    if status != _int.OK:
+        raise RuntimeError(f"poincare_section({label}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
+    return PoincareSection(points=pts[:npts].copy(), times=ts[:npts].copy(), index=int(index),
+                           plane=plane_name or f"z[{index}]", value=float(value), direction=int(direction),
+                           t_transient=float(t_transient), t_end=float(t_end), dt=float(dt), method=method,
+                           steps=int(steps), final_state=y.copy())
+
+
+def poincare_section(params, plane="y_b", value: float | None = None, direction: int = 1, *,
+                     t_transient: float = 300.0, n_points: int | None = 200, t_total: float | None = None,
+                     dt: float | None = None, method: str = "rk4", y0=None, rtol: float = 1e-9,
+                     atol: float = 1e-12) -> PoincareSection:
+    """Poincare section of the brake model on ``plane`` = ``value``.
+
+    ``plane`` is "y_a", "y_b", "v_a", "v_b" or an index; ``value`` defaults to the
+    paper's choice for y_b (0.6 fundamental, 0.0 real) and must be given otherwise
+    (m or m/s). ``direction`` +1 (increasing), -1 (decreasing) or 0 (both).
+    After ``t_transient`` s, collects ``n_points`` crossings (stopping also at
+    ``t_total`` s after the transient if given; with n_points=None all crossings in
+    ``t_total``). If n_points is given without t_total, the time is capped at
+    100 natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
+    """
+    from . import model
+
+    k, name = plane_index(plane)
+    if value is None:
+        if name != "y_b":
+            raise ValueError(f"value is required for plane {name!r}")
+        value = {"fundamental": 0.6, "real": 0.0}.get(params.name.rstrip("*"))
+        if value is None:
+            raise ValueError("value is required for a custom parameter set")
+    dt = model.default_dt(params) if dt is None else float(dt)
+    y = model.initial_state(params) if y0 is None else np.array(y0, dtype=float)
+    if t_total is None and n_points is not None:
+        t_total = 100.0 * model.natural_period(params) * int(n_points)
+    return poincare_section_system(model.rhs, model.jac, y, model.pack(params), index=k, value=float(value),
+                                   direction=direction, t_transient=t_transient, n_points=n_points,
+                                   t_total=t_total, dt=dt, method=method, rtol=rtol, atol=atol,
+                                   limit=model.blowup_limit(params), plane_name=name,
+                                   label=f"{params.name}, mu_s={params.mu_s}")

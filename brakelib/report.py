@@ -1,0 +1,169 @@
+"""Paper-versus-ours bookkeeping for the book's reproduction report.
+
+A notebook collects :class:`Claim` rows in a :class:`ClaimTable`: the paper's value
+(from :mod:`brakelib.paper`, never typed in a notebook), ours (computed in the
+notebook by brakelib), the relative difference and a status. ``ClaimTable.glue()``
+publishes the table (HTML) and each of our values (text) with myst-nb's glue, so the
+report page and the prose paste them instead of retyping numbers.
+"""
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+from .paper import PAPER
+
+__all__ = ["Claim", "ClaimTable", "fmt"]
+
+
+def fmt(value: Any, digits: int = 3) -> str:
+    """A stable, human format: ``digits`` significant digits, no ``-0``; lists joined."""
+    if value is None:
+        return "—"
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(fmt(v, digits) for v in value) + "]"
+    if isinstance(value, bool):
+        return str(value)
+    if isinstance(value, int):
+        return str(value)
+    v = float(value)
+    if not math.isfinite(v):
+        return "—"
+    s = f"{v:.{digits}g}"
+    if float(s) == 0.0:
+        s = "0"
+    return s
+
+
+def _rel(paper: Any, ours: Any) -> float | None:
+    try:
+        p, o = float(paper), float(ours)
+    except (TypeError, ValueError):
+        return None
+    if p == 0:
+        return None
+    return (o - p) / abs(p)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One quantitative claim of the paper beside ours.
+
+    ``status`` is "reproduced" when the relative difference is within ``tol`` (or,
+    for non-numeric values, when ``match`` is true), else "differs"; ``note``
+    explains a difference (or how the value was obtained).
+    """
+
+    key: str
+    description: str
+    paper: Any
+    ours: Any
+    where: str
+    tol: float
+    note: str = ""
+    match: bool | None = None
+    digits: int = 3
+
+    @property
+    def rel_diff(self) -> float | None:
+        if isinstance(self.paper, (list, tuple)) or isinstance(self.ours, (list, tuple)):
+            return None
+        return _rel(self.paper, self.ours)
+
+    @property
+    def status(self) -> str:
+        if self.match is not None:
+            return "reproduced" if self.match else "differs"
+        r = self.rel_diff
+        return "reproduced" if (r is not None and abs(r) <= self.tol) else "differs"
+
+    def row(self) -> dict[str, str]:
+        r = self.rel_diff
+        return {
+            "claim": self.description, "where": self.where, "paper": fmt(self.paper, self.digits),
+            "ours": fmt(self.ours, self.digits), "difference": "—" if r is None else f"{100 * r:+.1f}%",
+            "status": self.status, "note": self.note,
+        }
+
+
+@dataclass
+class ClaimTable:
+    """The claims of one book section. Add rows with :meth:`add`; :meth:`glue` them."""
+
+    section: str
+    claims: list[Claim] = field(default_factory=list)
+
+    def add(self, key: str, ours: Any, tol: float = 0.05, note: str = "", match: bool | None = None,
+            paper: Any = None, description: str | None = None, digits: int = 3) -> Claim:
+        """Add the claim ``key`` of :data:`brakelib.paper.PAPER` with our value ``ours``.
+
+        ``tol`` is the relative tolerance for "reproduced"; ``match`` overrides the
+        comparison for qualitative claims.
+        """
+        pv, desc, where = PAPER[key]
+        c = Claim(key=key, description=description or desc, paper=pv if paper is None else paper, ours=ours,
+                  where=where, tol=tol, note=note, match=match, digits=digits)
+        self.claims = [x for x in self.claims if x.key != key] + [c]
+        return c
+
+    def counts(self) -> dict[str, int]:
+        out = {"reproduced": 0, "differs": 0}
+        for c in self.claims:
+            out[c.status] += 1
+        return out
+
+    def to_html(self) -> str:
+        cols = ["claim", "where", "paper", "ours", "difference", "status", "note"]
+        head = "".join(f"<th>{c}</th>" for c in cols)
+        body = []
+        for c in self.claims:
+            r = c.row()
+            cells = "".join(f"<td>{html.escape(r[k])}</td>" for k in cols)
+            body.append(f'<tr class="claim-{r["status"]}">{cells}</tr>')
+        return (f'<table class="reproduction-table" data-section="{html.escape(self.section)}">'
+                f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>")
+
+    def _repr_html_(self) -> str:
+        return self.to_html()
+
+    def text(self) -> str:
+        """Plain-text table (stable, for nbval)."""
+        lines = []
+        for c in self.claims:
+            r = c.row()
+            lines.append(f"{c.key:<32} paper={r['paper']:<28} ours={r['ours']:<28} {r['status']}")
+        return "\n".join(lines)
+
+    def glue(self, display: bool = False) -> None:
+        """Glue the HTML table as ``claims``, counts as ``claims_reproduced`` and
+        ``claims_differs``, and each of our values as ``ours_<key>``."""
+        from IPython.display import HTML
+        from myst_nb import glue
+
+        glue("claims", HTML(self.to_html()), display=display)
+        n = self.counts()
+        glue("claims_reproduced", n["reproduced"], display=False)
+        glue("claims_differs", n["differs"], display=False)
+        for c in self.claims:
+            glue(f"ours_{c.key}", fmt(c.ours, c.digits), display=False)
+
+
+def glue_values(values: dict[str, Any], digits: int = 3) -> None:
+    """Glue each value (formatted by :func:`fmt`) under its key, for prose."""
+    from myst_nb import glue
+
+    for k, v in values.items():
+        glue(k, fmt(v, digits), display=False)
+
+
+def combined_counts(tables: Sequence[ClaimTable]) -> dict[str, int]:
+    """Reproduced/differs counts over several sections."""
+    out = {"reproduced": 0, "differs": 0}
+    for t in tables:
+        for k, v in t.counts().items():
+            out[k] += v
+    return out
