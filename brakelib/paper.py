@@ -41,6 +41,31 @@ PAPER: dict[str, tuple[object, str, str]] = {
 }
 
 
+#: Table 2 of the paper, (decrease %, increase %); None where the paper gives no entry
+#: in that direction. Single entries are mapped to the direction the text states:
+#: k_b "+31%" (increase only); c_a, c_b "+6000%, +7160%" (">+73x" increases);
+#: zeta_c "Not Possible" (both None); k_mu2 "-789700%" = factor -7896, "an extremely
+#: large increase in magnitude (>7898x) and change in sign": with pct = 100 (factor - 1)
+#: that is a *decrease* (negative pct); theta_A "-95%", V "-99%" ("large decreases");
+#: N "+6100%" (">62x increases").
+PAPER_TABLE2: dict[str, tuple[float | None, float | None]] = {
+    "m_a": (-62.0, 29.0),
+    "m_b": (-23.0, 166.0),
+    "k_a": (-24.0, 88.0),
+    "k_b": (None, 31.0),
+    "c_a": (None, 6000.0),
+    "c_b": (None, 7160.0),
+    "k_H": (-77.0, 2300.0),
+    "p": (-72.0, 346.0),
+    "theta": (-98.0, 158.0),
+    "zeta_c": (None, None),
+    "k_mu2": (-789700.0, None),
+    "theta_A": (-95.0, None),
+    "V": (-99.0, None),
+    "N": (None, 6100.0),
+}
+
+
 def paper_value(key: str):
     """The paper's value for ``key`` (raises KeyError with the known keys)."""
     try:

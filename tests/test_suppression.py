@@ -1,0 +1,161 @@
+"""Suppression of chaos (section 3.4, Table 2): root finder, 'not possible' rows, CLI."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from brakelib.cli import main
+from brakelib.criteria import mu_crit_negative_sliding
+from brakelib.friction import k_mu2, zeta_c
+from brakelib.presets import real
+from brakelib.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_negative_sliding_with,
+                                  mu_crit_of, required_change, smallest_combined_change, suppression_table)
+
+NS = "negative-sliding"
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    return real().with_damping(0.1)
+
+
+@pytest.fixture(scope="module")
+def changes(nominal):
+    return {name: required_change(nominal, name, 1.0, NS) for name in ("m_a", "k_b", "c_a")}
+
+
+def test_overrides_keep_default_behaviour(nominal):
+    ref = mu_crit_negative_sliding(nominal, hold_k_mu2=True).value
+    assert mu_crit_negative_sliding_with(nominal).value == pytest.approx(ref, abs=1e-12)
+    assert mu_crit_negative_sliding_with(nominal, zeta_c=zeta_c(nominal)).value == pytest.approx(ref, abs=1e-12)
+    assert mu_crit_negative_sliding_with(nominal, k_mu2=k_mu2(nominal)).value == pytest.approx(ref, abs=1e-12)
+    # a larger zeta_c than V_c,o / V: negative sliding impossible, criterion absent
+    assert not mu_crit_negative_sliding_with(nominal, zeta_c=0.2).exists
+
+
+@pytest.mark.parametrize("name,direction", [("m_a", "decrease"), ("m_a", "increase"), ("k_b", "increase"),
+                                            ("c_a", "increase")])
+def test_root_hits_target_and_short_of_it_stays_below(nominal, changes, name, direction):
+    c = changes[name][direction]
+    assert c.kind == "root" and c.pct is not None
+    assert (c.pct < 0) == (direction == "decrease")
+    v, _ = mu_crit_of(nominal, {name: c.factor}, NS, n_grid=400)
+    assert abs(v - 1.0) <= 1e-6
+    short = 1.0 + 0.999 * (c.factor - 1.0)
+    v_short, _ = mu_crit_of(nominal, {name: short}, NS, n_grid=400)
+    assert v_short < 1.0
+
+
+def test_not_possible_has_no_crossing_on_fine_grid(nominal, changes):
+    c = changes["k_b"]["decrease"]
+    assert c.pct is None and c.kind == "none"
+    lo, hi = c.searched
+    pcts = np.concatenate([np.linspace(lo, hi, 100), -100 * (1 - np.geomspace(1e-4, 0.5, 30))])
+    vals = [mu_crit_of(nominal, {"k_b": 1 + p / 100}, NS, n_grid=60)[0] for p in pcts if p > -100]
+    assert max(vals) < 1.0
+
+
+def test_stiffness_not_possible_for_parameters_outside_eq19(nominal):
+    for name in ("c_a", "N", "V", "zeta_c"):
+        ch = required_change(nominal, name, 1.0, "stiffness", max_factor=100)
+        assert ch["decrease"].pct is None and ch["increase"].pct is None
+
+
+def test_k_mu2_needs_change_of_sign(nominal):
+    c = required_change(nominal, "k_mu2", 1.0, NS, direction="decrease")
+    assert c.kind == "root" and c.pct < -100  # sign change, as Table 2's -789700%
+    v, _ = mu_crit_of(nominal, {"k_mu2": c.factor}, NS, n_grid=400)
+    assert abs(v - 1.0) <= 1e-6
+
+
+def test_criterion_vanishing_is_an_edge(nominal):
+    c = required_change(nominal, "zeta_c", 1.0, NS, direction="increase", max_factor=100)
+    assert c.kind == "vanishes" and math.isinf(c.mu_crit) and c.mu_crit_before < 1.0
+    # the edge is where V_c,o = zeta_c V
+    assert c.factor * zeta_c(nominal) * nominal.V == pytest.approx(nominal.V_c, rel=1e-9)
+    c2 = required_change(nominal, "zeta_c", 1.0, NS, direction="increase", max_factor=100,
+                         no_negative_sliding="not-suppressed")
+    assert c2.pct is None
+
+
+def test_stiffness_table_close_to_paper(nominal):
+    t = suppression_table(nominal, 1.0, "stiffness")
+    d = t.as_dict()
+    assert set(d) >= {"target", "criterion", "rows", "mu_crit_nominal", "margin"}
+    assert [r["parameter"] for r in d["rows"]] == list(TABLE2_PARAMETERS)
+    assert all(set(r) == {"parameter", "decrease_pct", "increase_pct"} for r in d["rows"])
+    rows = {r["parameter"]: r for r in d["rows"]}
+    for name, key in [("m_a", "decrease_pct"), ("m_a", "increase_pct"), ("m_b", "decrease_pct"),
+                      ("k_a", "decrease_pct"), ("k_b", "increase_pct"), ("theta", "decrease_pct"),
+                      ("theta", "increase_pct")]:
+        paper = PAPER_TABLE2[name][0 if key == "decrease_pct" else 1]
+        assert rows[name][key] == pytest.approx(paper, abs=3.0)
+    assert d["margin"] == pytest.approx(d["mu_crit_nominal"] - nominal.mu_s)
+    assert d["margin"] < 0  # the design as it stands is chaos-prone at mu_s = 0.8
+
+
+def test_paper_table_covers_table2():
+    assert set(PAPER_TABLE2) == set(TABLE2_PARAMETERS)
+    assert PAPER_TABLE2["k_mu2"] == (-789700.0, None)
+    assert PAPER_TABLE2["zeta_c"] == (None, None)
+
+
+def test_design_margin(nominal):
+    m = design_margin(nominal)
+    assert m == pytest.approx(mu_crit_negative_sliding(nominal, hold_k_mu2=True).value - 0.8, abs=1e-9)
+
+
+def test_bad_inputs_raise(nominal):
+    with pytest.raises(ValueError, match="unknown parameter 'foo'"):
+        required_change(nominal, "foo")
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="target"):
+            required_change(nominal, "m_a", bad)
+    with pytest.raises(ValueError, match="criterion"):
+        suppression_table(nominal, criterion="nope")
+    with pytest.raises(ValueError, match="unknown parameter"):
+        suppression_table(nominal, parameters=("m_a", "bogus"))
+
+
+def test_combined_change(nominal):
+    r = smallest_combined_change(nominal, ("m_a", "k_a", "k_b"), criterion="stiffness")
+    assert r.feasible and r.mu_crit >= 1.0 - 1e-6
+    assert all(-50 <= v <= 50 for v in r.changes_pct.values())
+    single = min(abs(math.log1p(c.pct / 100)) for n in ("m_a", "k_a", "k_b")
+                 for c in required_change(nominal, n, 1.0, "stiffness").values() if c.pct is not None)
+    assert r.norm <= single + 1e-6
+    r2 = smallest_combined_change(nominal, ("m_a", "k_a"), bounds=(-1.0, 1.0), criterion="stiffness")
+    assert not r2.feasible and "infeasible" in r2.message
+
+
+def test_cli_json(capsys):
+    rc = main(["suppress", "--preset", "real", "--damping-scale", "0.1", "--criterion", "stiffness", "--json"])
+    assert rc == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["target"] == 1.0 and d["criterion"] == "stiffness"
+    assert all(set(r) == {"parameter", "decrease_pct", "increase_pct"} for r in d["rows"])
+    assert len(d["rows"]) == len(TABLE2_PARAMETERS)
+
+
+def test_cli_text(capsys):
+    rc = main(["suppress", "--preset", "real", "--damping-scale", "0.1", "--criterion", "stiffness",
+               "--parameters", "m_a,k_b"])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "m_a" in out and "not possible" in out
+
+
+@pytest.mark.parametrize("argv,option", [
+    (["--target", "0"], "--target"), (["--target", "-2"], "--target"), (["--target", "nan"], "--target"),
+    (["--target", "inf"], "--target"), (["--target", "abc"], "--target"),
+    (["--criterion", "bogus"], "--criterion"), (["--parameters", "m_a,zz"], "zz"),
+    (["--set", "zz=1"], "zz"),
+])
+def test_cli_bad_input_exit_2(capsys, argv, option):
+    rc = main(["suppress", "--preset", "real", *argv])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and option in err[0]
