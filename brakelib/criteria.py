@@ -32,7 +32,7 @@ from .presets import Params
 from .stability import discriminant, modal_analysis
 
 __all__ = ["Criterion", "mu_crit_stiffness", "mu_crit_stiffness_numeric", "mu_crit_negative_sliding",
-           "negative_sliding_balance", "criteria_summary"]
+           "negative_sliding_balance", "criteria_summary", "critical_curve", "CriticalCurve"]
 
 MU_MAX = 5.0  # upper end of the friction range searched by the numerical criteria
 
@@ -178,3 +178,31 @@ def criteria_summary(params: Params) -> dict:
         "mu_crit_negative_sliding": n.value,
         "mu_crit_negative_sliding_reason": n.reason or None,
     }
+
+
+@dataclass(frozen=True)
+class CriticalCurve:
+    """Both criteria along one parameter (Figure 11): ``values`` of ``param`` and the
+    eq. (19) and eq. (21) mu_crit at each (None where the criterion does not exist)."""
+
+    param: str
+    values: np.ndarray
+    stiffness: list
+    negative_sliding: list
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The two curves as float arrays with NaN for "does not exist" (for plotting only)."""
+        f = lambda xs: np.array([np.nan if x is None else x for x in xs], dtype=float)  # noqa: E731
+        return f(self.stiffness), f(self.negative_sliding)
+
+
+def critical_curve(params: Params, param: str, values) -> CriticalCurve:
+    """Evaluate eqs. (19) and (21) with ``param`` set to each of ``values`` (any
+    :meth:`Params.replace` name, e.g. ``theta_deg`` or ``p``)."""
+    values = np.asarray(values, dtype=float)
+    s, n = [], []
+    for v in values:
+        pv = params.replace(**{param: float(v)})
+        s.append(mu_crit_stiffness(pv).value)
+        n.append(mu_crit_negative_sliding(pv).value)
+    return CriticalCurve(param=param, values=values, stiffness=s, negative_sliding=n)

@@ -61,13 +61,13 @@ def label(name: str) -> str:
     return LABELS.get(name, name)
 
 
-def savefig(fig, name: str) -> Path:
-    """Save ``fig`` as ``<BRAKELIB_FIG_DIR>/<name>.png`` and return the path."""
+def savefig(fig, name: str) -> None:
+    """Save ``fig`` as ``<BRAKELIB_FIG_DIR>/<name>.png`` (returns nothing, so a
+    notebook cell ending in it shows only the figure)."""
     folder = Path(os.environ.get("BRAKELIB_FIG_DIR", Path(__file__).resolve().parents[1] / "_build" / "figures"))
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.png"
     fig.savefig(path, bbox_inches="tight")
-    return path
 
 
 def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000):

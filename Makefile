@@ -1,0 +1,150 @@
+# brakelib: library + Jupyter Book.  On a fresh clone:
+#   make book    venv, run every notebook in place (papermill), build _build/html
+#   make test    unit tests, notebooks under nbval, book build, headless-browser check
+#   make run NB=fundamental ARGS="-p mu_s 0.9"   one notebook -> _build/runs/
+#   make clean   remove _build (make distclean also removes .venv)
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON3 ?= python3
+VENV    := .venv
+BIN     := $(CURDIR)/$(VENV)/bin
+PY      := $(BIN)/python
+STAMP   := $(VENV)/.installed
+BUILD   := $(CURDIR)/_build
+CACHE   := $(BUILD)/cache
+TOC_BUILD := $(BUILD)/toc/_toc.yml
+CHROMIUM  := /usr/bin/chromium
+
+# Every cache and config dir lives in the build tree, never in $HOME.
+export PATH                := $(BIN):$(PATH)
+export NUMBA_CACHE_DIR     := $(CACHE)/numba
+export MPLCONFIGDIR        := $(CACHE)/mpl
+export JUPYTER_CONFIG_DIR  := $(CACHE)/jupyter/config
+export JUPYTER_DATA_DIR    := $(CACHE)/jupyter/data
+export JUPYTER_RUNTIME_DIR := $(CACHE)/jupyter/runtime
+export JUPYTER_PLATFORM_DIRS := 1
+export IPYTHONDIR          := $(CACHE)/ipython
+export MPLBACKEND          := Agg
+export PYDEVD_DISABLE_FILE_VALIDATION := 1
+export PYTHONDONTWRITEBYTECODE := 1
+export BRAKELIB_FIG_DIR    ?= $(BUILD)/figures
+
+# IPython refuses IPYTHONDIR if its parent is missing: create the cache dirs now.
+_ := $(shell mkdir -p $(NUMBA_CACHE_DIR) $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_CONFIG_DIR) \
+        $(JUPYTER_DATA_DIR) $(JUPYTER_RUNTIME_DIR))
+
+# Kernels that run notebooks must keep the inline backend (Agg would drop every
+# figure from the stored outputs); everything else plots headless with Agg.
+INLINE := module://matplotlib_inline.backend_inline
+notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
+
+JB_FLAGS ?= -W -n --keep-going
+
+.PHONY: help .venv venv browser notebooks html book run test test-unit \
+        test-notebooks test-browser kernels clean distclean
+
+help:
+	@sed -n '1,6p' Makefile | sed 's/^# \{0,1\}//'
+
+# ---------------------------------------------------------------- environment
+.venv venv: $(STAMP)
+
+$(STAMP): requirements.txt pyproject.toml
+	@t0=$$(date +%s); \
+	if [ ! -x $(PY) ]; then echo "venv: creating $(VENV)"; $(PYTHON3) -m venv $(VENV); fi; \
+	$(PY) -m pip install --quiet --upgrade pip; \
+	$(PY) -m pip install --quiet -r requirements.txt; \
+	$(PY) -m pip install --quiet -e . ; \
+	$(PY) -m ipykernel install --prefix $(VENV) --name python3 \
+	    --display-name "Python 3 (brakelib .venv)" >/dev/null; \
+	touch $@; \
+	echo "venv: ready in $$(( $$(date +%s) - t0 )) s"
+
+# Which kernels papermill/nbval will see (should be python3 -> .venv/bin/python).
+kernels: $(STAMP)
+	jupyter kernelspec list
+	@grep -h '"$(BIN)/python' $(VENV)/share/jupyter/kernels/python3/kernel.json
+
+# Debian's Chromium for the browser test (never `playwright install`).  A
+# failed install is not fatal: tests/test_browser.py then skips with a reason.
+browser:
+	@if [ -x $(CHROMIUM) ]; then \
+	  echo "browser: $$($(CHROMIUM) --version 2>/dev/null | head -1)"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  mkdir -p $(CACHE); echo "browser: installing Debian chromium (log: _build/cache/apt-chromium.log)"; \
+	  if DEBIAN_FRONTEND=noninteractive apt-get update >$(CACHE)/apt-chromium.log 2>&1 && \
+	     DEBIAN_FRONTEND=noninteractive apt-get install -y chromium >>$(CACHE)/apt-chromium.log 2>&1; \
+	  then echo "browser: installed $$($(CHROMIUM) --version 2>/dev/null | head -1)"; \
+	  else tail -5 $(CACHE)/apt-chromium.log; \
+	       echo "browser: WARNING: could not install chromium; the browser test will be skipped"; fi; \
+	else echo "browser: WARNING: no $(CHROMIUM) and no root apt-get; the browser test will be skipped"; fi
+
+# ---------------------------------------------------------------- book
+# Run the notebooks (toc order) in place, so outputs + parameters are recorded.
+notebooks: $(STAMP)
+	@mkdir -p $(BRAKELIB_FIG_DIR)
+	$(PY) tools/run_notebooks.py
+
+# Build HTML from the stored notebook outputs (execution is off in _config.yml).
+# Chapters listed in _toc.yml that have no file yet are left out with a warning.
+html: $(STAMP)
+	@t0=$$(date +%s); \
+	$(PY) tools/booktoc.py --write-present $(TOC_BUILD); \
+	jupyter-book build . --toc $(TOC_BUILD) $(JB_FLAGS); \
+	$(PY) tools/check_offline_math.py _build/html; \
+	echo "html: built in $$(( $$(date +%s) - t0 )) s -> _build/html/index.html"
+
+book: $(STAMP) notebooks
+	@$(MAKE) --no-print-directory html
+
+# make run NB=fundamental ARGS="-p mu_s 0.9"
+run: export BRAKELIB_FIG_DIR := $(BUILD)/runs/figures
+run: $(STAMP)
+	@test -n "$(NB)" || { echo 'usage: make run NB=<notebook name> [ARGS="-p name value ..."]'; exit 2; }
+	@mkdir -p $(BRAKELIB_FIG_DIR)
+	$(PY) tools/run_notebooks.py --only $(NB) --output-dir $(BUILD)/runs $(ARGS)
+	@echo "run: _build/runs/$(NB).ipynb, figures in _build/runs/figures/"
+
+# ---------------------------------------------------------------- tests
+# Each step runs even if an earlier one failed; the exit code is non-zero if any
+# failed.  pytest's exit code 5 (nothing collected) counts as success.
+test: $(STAMP) browser
+	@t0=$$(date +%s); failed=""; \
+	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
+	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
+	if $(MAKE) --no-print-directory html; then \
+	  $(MAKE) --no-print-directory test-browser || failed="$$failed browser"; \
+	else failed="$$failed book-build(browser-test-not-run)"; fi; \
+	echo "make test: finished in $$(( $$(date +%s) - t0 )) s"; \
+	if [ -n "$$failed" ]; then echo "make test: FAILED steps:$$failed"; exit 1; fi; \
+	echo "make test: all steps succeeded"
+
+test-unit: $(STAMP)
+	@echo "=== unit tests: pytest tests -m 'not browser'"
+	@rc=0; $(PY) -m pytest tests -m "not browser" || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "test-unit: no unit tests collected"; rc=0; fi; exit $$rc
+
+test-notebooks: $(STAMP)
+	@nbs=$$(ls book/*.ipynb 2>/dev/null || true); \
+	if [ -z "$$nbs" ]; then echo "=== notebooks: none in book/, nbval step skipped"; exit 0; fi; \
+	echo "=== notebooks: pytest --nbval-lax --nbval-current-env" $$nbs; \
+	mkdir -p $(BRAKELIB_FIG_DIR); \
+	rc=0; $(PY) -m pytest --nbval-lax --nbval-current-env $$nbs || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "test-notebooks: nothing collected"; rc=0; fi; exit $$rc
+
+test-browser: $(STAMP)
+	@echo "=== browser: pytest tests/test_browser.py"
+	@rc=0; $(PY) -m pytest tests/test_browser.py -m browser -rs || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "test-browser: nothing collected"; rc=0; fi; exit $$rc
+
+# ---------------------------------------------------------------- cleaning
+clean:
+	rm -rf _build
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -print0 | xargs -0 rm -rf
+	rm -rf *.egg-info
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,179 @@
+"""Render every page of the built book in headless Chromium, as a reader would.
+
+Run by ``make test`` after the book is built (``make html``):
+
+    pytest tests/test_browser.py -m browser
+
+Uses playwright's Python driver with Debian's /usr/bin/chromium (never
+``playwright install``).  Pages are served from ``_build/html`` over a loopback
+HTTP server; any request that leaves 127.0.0.1 is blocked and reported, so the
+book must render offline.  For each page it checks that every ``<img>`` loaded,
+no text contains "Traceback", math typeset by MathJax (``mjx-container``, no
+``mjx-merror``), and that ``report.html`` (when present) has a table.
+Full-page screenshots go to ``_build/screenshots/``.
+"""
+from __future__ import annotations
+
+import functools
+import http.server
+import os
+import threading
+from pathlib import Path
+from urllib.parse import urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+HTML = ROOT / "_build" / "html"
+SHOTS = ROOT / "_build" / "screenshots"
+CHROMIUM = os.environ.get("BRAKELIB_CHROMIUM", "/usr/bin/chromium")
+SKIP_PAGES = {"search.html", "genindex.html", "py-modindex.html"}
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run",
+]
+
+pytestmark = pytest.mark.browser
+
+
+def _pages() -> list[str]:
+    if not HTML.is_dir():
+        return []
+    return sorted(
+        str(p.relative_to(HTML)) for p in HTML.rglob("*.html")
+        if p.name not in SKIP_PAGES and not p.relative_to(HTML).parts[0].startswith("_")
+    )
+
+
+PAGES = _pages()
+
+
+def _skip_reason() -> str | None:
+    if not Path(CHROMIUM).is_file():
+        return f"{CHROMIUM} not found (install Debian's chromium: `make browser`)"
+    if not PAGES:
+        return "_build/html has no pages: build the book first (`make html`)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:  # pragma: no cover
+        return f"playwright not importable: {exc}"
+    return None
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):  # keep pytest output clean
+        pass
+
+
+@pytest.fixture(scope="session")
+def server():
+    handler = functools.partial(_QuietHandler, directory=str(HTML))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{httpd.server_address[1]}"
+    httpd.shutdown()
+    httpd.server_close()
+
+
+@pytest.fixture(scope="session")
+def browser():
+    reason = _skip_reason()
+    if reason:
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture()
+def page(browser, server):
+    ctx = browser.new_context(viewport={"width": 1280, "height": 900})
+    pg = ctx.new_page()
+    pg.blocked = []      # requests that tried to leave the machine
+    pg.failed = []       # local requests that 404'd or failed
+    host = urlparse(server).netloc
+
+    def route(r):
+        if urlparse(r.request.url).netloc in (host, ""):
+            r.continue_()
+        else:
+            pg.blocked.append(r.request.url)
+            r.abort()
+
+    pg.route("**/*", route)
+    pg.on("response", lambda resp: resp.status >= 400 and pg.failed.append(
+        f"{resp.status} {resp.url}"))
+    pg.on("pageerror", lambda exc: pg.failed.append(f"JS error: {exc}"))
+    yield pg
+    ctx.close()
+
+
+def test_chromium_available():
+    """Make the reason visible in the summary when the whole module skips."""
+    reason = _skip_reason()
+    if reason:
+        pytest.skip(reason)
+
+
+def test_mathjax_is_local():
+    """The built HTML references the offline MathJax copy, not a CDN."""
+    if not PAGES:
+        pytest.skip("_build/html not built")
+    assert (HTML / "_static" / "mathjax" / "tex-chtml.js").is_file()
+    for rel in PAGES:
+        text = (HTML / rel).read_text(encoding="utf-8")
+        assert "cdn.jsdelivr.net" not in text and "mathjax@" not in text, rel
+
+
+_IMAGES_JS = """async () => {
+  const imgs = Array.from(document.images);
+  for (const im of imgs) { im.loading = 'eager'; }
+  await Promise.all(imgs.map(im => im.complete ? null :
+      new Promise(res => { im.onload = im.onerror = res; setTimeout(res, 10000); })));
+  return imgs.filter(im => !(im.complete && im.naturalWidth > 0))
+             .map(im => im.getAttribute('src'));
+}"""
+
+_MATH_JS = """async () => {
+  const math = document.querySelectorAll('.math, mjx-container, script[type^="math/tex"]').length;
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    await MathJax.startup.promise;
+  }
+  return {math: math, mathjax: !!(window.MathJax && MathJax.version),
+          rendered: document.querySelectorAll('mjx-container').length,
+          errors: Array.from(document.querySelectorAll('mjx-merror'))
+                       .map(e => e.getAttribute('data-mjx-error') || e.textContent)};
+}"""
+
+
+@pytest.mark.parametrize("rel", PAGES or ["<no pages>"])
+def test_page_renders(page, server, rel):
+    if rel == "<no pages>":
+        pytest.skip("_build/html has no pages")
+    page.goto(f"{server}/{rel}", wait_until="load")
+    page.wait_for_load_state("networkidle")
+
+    broken = page.evaluate(_IMAGES_JS)
+    assert not broken, f"{rel}: images that did not load: {broken}"
+
+    text = page.inner_text("body")
+    assert "Traceback" not in text, f"{rel}: page shows a Python traceback"
+
+    math = page.evaluate(_MATH_JS)
+    if math["math"]:
+        assert math["mathjax"], f"{rel}: page has math but MathJax did not load"
+        assert math["rendered"] > 0, f"{rel}: MathJax produced no mjx-container"
+        assert not math["errors"], f"{rel}: MathJax errors: {math['errors']}"
+
+    if Path(rel).name == "report.html":
+        assert page.locator("table").count() > 0, "report.html has no table"
+
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / (rel.replace("/", "__")[:-5] + ".png")), full_page=True)
+
+    assert not page.failed, f"{rel}: failed requests / JS errors: {page.failed}"
+    assert not page.blocked, f"{rel}: tried to load off-machine resources: {page.blocked}"
