@@ -158,21 +158,23 @@ def criteria_summary(params: Params) -> dict:
     from .stability import effective_damping
 
     ma = modal_analysis(params)
-    eff = effective_damping(params)
     s = mu_crit_stiffness(params)
     n = mu_crit_negative_sliding(params)
     try:
-        km2 = k_mu2(params)
-    except ValueError:
-        km2 = None
+        km2, km2_reason = k_mu2(params), None
+    except ValueError as e:  # theta_A = 0: eq. (22) is 0/0, and so is c_eff of eq. (11)
+        km2, km2_reason = None, str(e)
+    c_eff = None if km2 is None else effective_damping(params).c_eff_sliding
     return {
         "zeta_c": zeta_c(params),
         "k_mu1": k_mu1(params),
         "k_mu2": km2,
+        "k_mu2_reason": km2_reason,
         "Delta": ma.Delta,
         "coupling": ma.coupling,
         "c_si": ma.c_si,
-        "c_eff": eff.c_eff_sliding,
+        "c_eff": c_eff,
+        "c_eff_reason": km2_reason,
         "mu_crit_stiffness": s.value,
         "mu_crit_stiffness_reason": s.reason or None,
         "mu_crit_negative_sliding": n.value,

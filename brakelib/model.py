@@ -290,6 +290,8 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
         t_out = np.asarray(t_out, dtype=float)
         if t_out.ndim != 1 or t_out.size < 1 or np.any(np.diff(t_out) <= 0) or t_out[0] < 0:
             raise ValueError("t_out must be increasing times >= 0")
+        if t_out[-1] > t_end or t_out[-1] < t_transient:
+            raise ValueError(f"t_out must end in [t_transient, t_end] = [{t_transient}, {t_end}] s")
     p = pack(params)
     ws, J = _int.new_workspace(NSTATE, 0)
     _int.init_workspace(rhs, jac, NSTATE, 0, y, p, ws, J)

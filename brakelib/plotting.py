@@ -168,3 +168,44 @@ def amplitude_comparison(mus, predicted, simulated):
     ax.legend()
     fig.tight_layout()
     return fig
+
+
+def critical_friction(curves, labels, markers=None, xlabel: str = "theta_deg", title: str = ""):
+    """Figure 11: eq. (19) (solid) and eq. (21) (dashed) mu_crit along a parameter for
+    each :class:`~brakelib.criteria.CriticalCurve`, with simulated chaos onsets as
+    markers: ``markers`` maps a label to (x values, onset mu_s values)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for i, (c, lab) in enumerate(zip(curves, labels)):
+        s, n = c.arrays()
+        ax.plot(c.values, s, "-", color=f"C{i}", label=f"{lab}: stiffness coupling, eq. (19)")
+        if np.any(np.isfinite(n)):
+            ax.plot(c.values, n, "--", color=f"C{i}", label=f"{lab}: negative sliding, eq. (21)")
+    for i, (lab, (x, y)) in enumerate((markers or {}).items()):
+        y = np.array([np.nan if v is None else v for v in y], dtype=float)
+        ax.plot(x, y, ["s", "o", "D"][i % 3], mfc="none", color=f"C{i}", ms=7, label=f"{lab}: simulated onset")
+    ax.set_xlabel(label(xlabel))
+    ax.set_ylabel(r"critical static friction $\mu_{crit}$ (–)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def suppression_html(table) -> str:
+    """Table 2 as HTML: our decrease/increase beside the paper's."""
+    from .paper import PAPER_TABLE2
+
+    def pct(v, digits=1):
+        return "not possible" if v is None else f"{v:+.{digits}f}%"
+
+    def ppct(v):
+        return "—" if v is None else f"{v:+.0f}%"
+
+    rows = []
+    for r in table.rows:
+        pd, pi = PAPER_TABLE2.get(r.parameter, (None, None))
+        rows.append(f"<tr><td>{r.parameter}</td><td>{pct(r.decrease_pct)}</td><td>{pct(r.increase_pct)}</td>"
+                    f"<td>{ppct(pd)}</td><td>{ppct(pi)}</td><td>{r.reason}</td></tr>")
+    head = "<tr><th>parameter</th><th>ours: decrease</th><th>ours: increase</th><th>paper: decrease</th>" \
+           "<th>paper: increase</th><th>note</th></tr>"
+    return f"<table class='table2'><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"

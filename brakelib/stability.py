@@ -18,7 +18,8 @@ and mode 2 to unit y_b component; mode 1 is the root with -sqrt(Delta), which ma
 p_1 the paper's expression [omega_a^2 - omega_b^2 + sqrt(Delta)] / [2 f k_H / (m_a
 sin theta)]. The left vectors are the true left eigenvectors of (K, M)
 (p_L1 = (lambda_1^2 m_a - K_11) / K_21, p_L2 = (lambda_2^2 m_b - K_22) / K_12);
-the paper's printed shortcuts for p_2, p_L1, p_L2 hold only for real modes.
+the paper's printed shortcuts p_2 = 1/conj(p_1), p_L1, p_L2 hold only for complex
+modes (stiffness coupling), where they coincide with these.
 
 Modal quantities eq. (12): m_i, k_i, c_i are the diagonals of p_L^T M p etc. Each
 decoupled mode m_i s^2 + c_i s + k_i = 0 has two roots s. With complex modes m_i is
