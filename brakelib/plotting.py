@@ -209,3 +209,56 @@ def suppression_html(table) -> str:
     head = "<tr><th>parameter</th><th>ours: decrease</th><th>ours: increase</th><th>paper: decrease</th>" \
            "<th>paper: increase</th><th>note</th></tr>"
     return f"<table class='table2'><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+def poincare_maps(sections, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 3):
+    """Figure 6b-d / 10b-d: Poincare section points (default y_a against its velocity)."""
+    n = len(sections)
+    ncols = min(ncols, n)
+    nrows = (n + ncols - 1) // ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.2 * nrows), squeeze=False)
+    ix, iy = STATE_NAMES.index(x), STATE_NAMES.index(y)
+    for ax, sec, title in zip(axes.flat, sections, titles):
+        ax.plot(sec.points[:, ix], sec.points[:, iy], ".", ms=2.5, color="C0")
+        ax.set_xlabel(label(x))
+        ax.set_ylabel(label(y))
+        ax.set_title(title)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    return fig
+
+
+def bifurcation(diagram, coord: str = "y_a", xlabel: str = "mu_s", title: str = ""):
+    """Figure 6a / 10a: Poincare points against the swept parameter, with lambda_1
+    below when it was computed."""
+    has_l = np.any(np.isfinite(diagram.lambda1))
+    fig, axes = plt.subplots(2 if has_l else 1, 1, figsize=(7.0, 5.6 if has_l else 3.8), sharex=True, squeeze=False)
+    xs, ys = diagram.scatter(STATE_NAMES.index(coord))
+    axes[0, 0].plot(xs, ys, ",", color="k", alpha=0.6)
+    axes[0, 0].plot(xs, ys, ".", ms=1.0, color="k", alpha=0.5)
+    axes[0, 0].set_ylabel(label(coord) + " on the section")
+    axes[0, 0].set_title(title)
+    if has_l:
+        axes[1, 0].errorbar(diagram.values, diagram.lambda1, yerr=diagram.lambda1_stderr, fmt=".-", ms=3)
+        axes[1, 0].axhline(0, color="k", lw=0.5)
+        axes[1, 0].set_ylabel(r"$\lambda_1$ (1/s)")
+    axes[-1, 0].set_xlabel(label(xlabel))
+    fig.tight_layout()
+    return fig
+
+
+def lyapunov_convergence(spectra, titles: Sequence[str]):
+    """Running estimate of every exponent against averaging time (convergence of a
+    Lyapunov spectrum), one panel per spectrum."""
+    fig, axes = plt.subplots(1, len(spectra), figsize=(4.6 * len(spectra), 3.6), squeeze=False)
+    for ax, sp, title in zip(axes[0], spectra, titles):
+        for i in range(sp.running.shape[1]):
+            ax.plot(sp.running_times, sp.running[:, i], label=fr"$\lambda_{i + 1}$")
+        ax.set_yscale("symlog", linthresh=max(abs(sp.exponents[0]), 1e-3))
+        ax.set_xlabel(r"averaging time (s)")
+        ax.set_ylabel(r"running $\lambda_i$ (1/s)")
+        ax.set_title(title)
+        ax.legend(ncol=2)
+    fig.tight_layout()
+    return fig
