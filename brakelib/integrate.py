@@ -48,8 +48,18 @@ STATUS_MESSAGES = {
 
 WS_ROWS = 10
 
+# Kernels that take the system functions (rhs, jac) as arguments are not cached on
+# disk: numba keys their cache entries on the *identity* of the dispatcher objects,
+# so an entry written by one process never matches in the next (each process added
+# new overloads and recompiled), and reloaded entries whose dispatchers have been
+# garbage collected make later cache writes fail ("underlying object has vanished").
+# Callers that need fast start-up wrap them in a cached kernel that names the system
+# functions as globals (see brakelib.lyapunov / brakelib.poincare); the wrapper's
+# cache then contains these kernels compiled in.
+_CACHE_SYSTEM_ARGS = False
 
-@njit(cache=True)
+
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def deriv(rhs, jac, n, m, z, p, out, J):
     """dz/dt for z = [y, Q]: out[:n] = f(y), out[n:] = J(y) Q (Q is n x m row-major)."""
     rhs(z[:n], p, out[:n])
@@ -63,7 +73,7 @@ def deriv(rhs, jac, n, m, z, p, out, J):
                 out[n + i * m + k] = s
 
 
-@njit(cache=True)
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def init_workspace(rhs, jac, n, m, z, p, ws, J):
     """Fill ws[0] with dz/dt at z (required before the first :func:`advance`)."""
     deriv(rhs, jac, n, m, z, p, ws[0], J)
@@ -82,7 +92,7 @@ _E1, _E3, _E4, _E5, _E6, _E7 = (
 )
 
 
-@njit(cache=True)
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def _rk4(rhs, jac, n, m, z, p, h, ws, J):
     dim = z.shape[0]
     k1, k2, k3, k4, tmp = ws[0], ws[1], ws[2], ws[3], ws[4]
@@ -103,7 +113,7 @@ def _rk4(rhs, jac, n, m, z, p, h, ws, J):
     deriv(rhs, jac, n, m, z, p, ws[0], J)
 
 
-@njit(cache=True)
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
     """One Dormand-Prince trial step from z into ws[7]; returns the error norm."""
     dim = z.shape[0]
@@ -134,7 +144,7 @@ def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
     return math.sqrt(err / n)
 
 
-@njit(cache=True)
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     """Advance z in place by one (accepted) step; returns (h_taken, h_next).
 
@@ -180,7 +190,7 @@ def diverged(z, n, limit):
     return False
 
 
-@njit(cache=True)
+@njit(cache=_CACHE_SYSTEM_ARGS)
 def integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J):
     """Integrate from t = 0 and record z[:n] at the increasing times ``t_out`` (>= 0)
     into the rows of ``Z_out`` by Hermite interpolation inside each step.

@@ -10,20 +10,27 @@ elapsed time, converge to the exponents lambda_1 >= ... >= lambda_n.
 Units. :attr:`LyapunovSpectrum.exponents` are natural-log rates, 1/s:
 d = d_0 e^(lambda t). Eq. (16) of the paper is written in base 2, d = d_0 2^(lambda t),
 whose exponents are lambda / ln 2 (bits/s, :attr:`LyapunovSpectrum.exponents_bits`).
-The paper's quoted spectra are nevertheless consistent with natural-log units: the
-exponents of a flow must sum to the time average of the Jacobian trace (Liouville),
-and for the fundamental model at mu_s = 0.85 that average is
--(c_a/m_a + c_b/m_b) - <cos^2(theta) mu'(zeta) (N + F_N) / (V m_a)>. See the
-book / tests: with our kernel the 1/s spectrum and ``trace_mean`` agree by
-construction, and the comparison of magnitudes with the paper's
-[0.142 0.0 -0.167 -454] (sum -454) is reported in ``benchmarks/RESULTS.md`` and the
-report (DYNAMICS by Nusse & Yorke, which the paper used, reports natural-log
-exponents). The Kaplan-Yorke (Lyapunov) dimension does not depend on the base.
+The paper's quoted spectra are in natural-log units (1/s), not bits/s: with the
+real brake at 10% damping (dt = default_dt / 8) this module gives
+[85 +- 23, 5 +- 25, -1097, -1.616e5] 1/s, KY 2.08, against the paper's
+[71, 0.0, -1062, -1.61e5], 2.07; and the sum rule (sum = mean Jacobian trace,
+-1.63e5 1/s) fixes the unit of the dominant contraction exponent. For the fundamental
+model (theta_A 'text', mu_s = 0.85) lambda_1..3 = [0.146, 0.001, -0.174] 1/s match the
+paper's [0.142, 0.0, -0.167] (KY 2.84 vs 2.85); our lambda_4 = -830 1/s (= mean trace)
+differs from the paper's -454 in either unit (-454 bits/s = -315 1/s).
+The Kaplan-Yorke (Lyapunov) dimension does not depend on the base.
 
 Errors. Total time T is split into ``n_blocks`` equal blocks; the per-block
 estimates give a standard error std(blocks, ddof=1) / sqrt(n_blocks). This is a
 statistical error for chaotic motion; the zero exponent of a flow converges like
 1/T (a bias, not noise), so the block scatter of it is an honest finite-time bound.
+
+Step size. The stick zone is stiff, and its rate scales with the *instantaneous*
+contact load N + F_N, which for the real brake (k_H = 1.1e9 N/m) is many times N:
+:func:`brakelib.model.default_dt` (based on N) is then too large for the variational
+equations (the contraction exponent and even lambda_1 change with dt). A
+``RuntimeWarning`` is raised when sum(exponents) and ``trace_mean`` disagree by more
+than ``SUM_RULE_TOL``; the real brake needs about default_dt / 8.
 
 Chaos test (:attr:`LyapunovSpectrum.chaotic`): lambda_1 > 2 stderr_1 + rel_tol |lambda_n|
 with ``rel_tol = 1e-4`` by default. The second term is a floor scaled to the fastest
@@ -37,17 +44,23 @@ transient chaos that settles to a periodic orbit is reported as not sustained.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
 from . import integrate as _int
+from . import model as _model
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_spectrum_system", "lyapunov_kernel",
            "kaplan_yorke", "gram_schmidt"]
 
 LN2 = math.log(2.0)
+#: Relative mismatch of sum(exponents) and trace_mean above which a RuntimeWarning
+#: says the step is too large. RK4 underestimates contraction once h |rate| ~ 1: the
+#: sum rule is the practical step-size check for the stiff stick zone.
+SUM_RULE_TOL = 0.01
 
 
 @njit(cache=True)
@@ -76,7 +89,7 @@ def gram_schmidt(z, n, m, logs):
     return True
 
 
-@njit(cache=True)
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
 def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks, limit, ws, J,
                     block_sums_out, block_times_out, running_out, running_t_out, logs, trace_out):
     """Benettin/Wolf spectrum kernel (fixed-step RK4).
@@ -153,6 +166,16 @@ def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_eve
             r_next += 1
     trace_out[0] = tr / max(n_ren * renorm_every, 1)
     return _int.OK, steps
+
+
+@njit(cache=True)
+def _brake_lyapunov_kernel(z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks, limit, ws, J,
+                           block_sums_out, block_times_out, running_out, running_t_out, logs, trace_out):
+    """:func:`lyapunov_kernel` for the brake model, with rhs/jac as globals so that
+    numba's disk cache hits in a fresh process."""
+    return lyapunov_kernel(_model.rhs, _model.jac, 4, z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks,
+                           limit, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs,
+                           trace_out)
 
 
 def kaplan_yorke(exponents) -> float:
@@ -266,8 +289,12 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     running_t = np.zeros(n_running)
     logs = np.zeros(n)
     trace = np.zeros(1)
-    status, steps = lyapunov_kernel(rhs, jac, n, z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit),
-                                    ws, J, block_sums, block_times, running, running_t, logs, trace)
+    if rhs is _model.rhs and jac is _model.jac and n == _model.NSTATE:
+        status, steps = _brake_lyapunov_kernel(z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit), ws, J,
+                                               block_sums, block_times, running, running_t, logs, trace)
+    else:
+        status, steps = lyapunov_kernel(rhs, jac, n, z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit),
+                                        ws, J, block_sums, block_times, running, running_t, logs, trace)
     if status != _int.OK:
         raise RuntimeError(f"lyapunov_spectrum({label}): diverged after {steps} steps "
                            f"(t = {steps * dt:.6g}, dt = {dt:.3g}): {_int.STATUS_MESSAGES[_int.DIVERGED]}")
@@ -287,6 +314,10 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     tail_err = tail.std(ddof=1) / math.sqrt(tail.size)
     sustained = bool(chaotic and tail.mean() > 2 * tail_err + rel_tol * abs(lam[-1]))
     tm = float(trace[0])
+    if abs(lam.sum() - tm) > SUM_RULE_TOL * max(abs(tm), 1e-300):
+        warnings.warn(f"lyapunov_spectrum({label}): sum of exponents {lam.sum():.6g} differs from the mean "
+                      f"Jacobian trace {tm:.6g} by more than {SUM_RULE_TOL:.0%}: the step dt = {dt:.3g} does not "
+                      "resolve the fastest contraction (stiff stick zone); reduce dt", RuntimeWarning, stacklevel=3)
     return LyapunovSpectrum(
         exponents=lam, exponents_bits=lam / LN2, stderr=stderr, block_estimates=blocks,
         running_times=running_t.copy(), running=running, trace_mean=tm, sum_check=float(lam.sum() - tm),

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from . import integrate as _int
+from . import model as _model
 
 __all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "PLANES",
            "plane_index"]
@@ -31,12 +32,12 @@ S_TOL = 1e-13
 MAX_POINTS = 200_000
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _g(ws, z, k, h, s, value):
     return _int.hermite_between(ws[8, k], ws[9, k], z[k], ws[0, k], h, s) - value
 
 
-@njit(cache=True)
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
 def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value,
                     direction, pts_out, t_out, ws, J):
     """Integrate z (length n, state only) from t = 0 to at most ``t_max`` and record
@@ -83,6 +84,14 @@ def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_tra
         if method != _int.RK4:
             h = h_next
     return _int.OK, npts, t, steps
+
+
+@njit(cache=True)
+def _brake_poincare_kernel(z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value, direction,
+                           pts_out, t_out, ws, J):
+    """:func:`poincare_kernel` for the brake model (rhs/jac as globals: disk-cached)."""
+    return poincare_kernel(_model.rhs, _model.jac, 4, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max,
+                           k, value, direction, pts_out, t_out, ws, J)
 
 
 @dataclass(frozen=True)
@@ -158,10 +167,16 @@ def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direct
     ws, J = _int.new_workspace(n, 0)
     pts = np.empty((cap, n))
     ts = np.empty(cap)
-    status, npts, t_end, steps = poincare_kernel(rhs, jac, n, y, np.ascontiguousarray(p, dtype=float), float(dt),
-                                                 code, rtol, atol, 1e-14 * max(t_max if math.isfinite(t_max) else 1.0, 1.0),
-                                                 float(limit), float(t_transient), float(t_max), int(index),
-                                                 float(value), int(direction), pts, ts, ws, J)
+    hmin = 1e-14 * max(t_max if math.isfinite(t_max) else 1.0, 1.0)
+    pa = np.ascontiguousarray(p, dtype=float)
+    if rhs is _model.rhs and jac is _model.jac and n == _model.NSTATE:
+        status, npts, t_end, steps = _brake_poincare_kernel(y, pa, float(dt), code, rtol, atol, hmin, float(limit),
+                                                            float(t_transient), float(t_max), int(index), float(value),
+                                                            int(direction), pts, ts, ws, J)
+    else:
+        status, npts, t_end, steps = poincare_kernel(rhs, jac, n, y, pa, float(dt), code, rtol, atol, hmin,
+                                                     float(limit), float(t_transient), float(t_max), int(index),
+                                                     float(value), int(direction), pts, ts, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"poincare_section({label}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
     return PoincareSection(points=pts[:npts].copy(), times=ts[:npts].copy(), index=int(index),
@@ -182,7 +197,7 @@ def poincare_section(params, plane="y_b", value: float | None = None, direction:
     After ``t_transient`` s, collects ``n_points`` crossings (stopping also at
     ``t_total`` s after the transient if given; with n_points=None all crossings in
     ``t_total``). If n_points is given without t_total, the time is capped at
-    100 natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
+    20 natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
     """
     from . import model
 
@@ -196,7 +211,7 @@ def poincare_section(params, plane="y_b", value: float | None = None, direction:
     dt = model.default_dt(params) if dt is None else float(dt)
     y = model.initial_state(params) if y0 is None else np.array(y0, dtype=float)
     if t_total is None and n_points is not None:
-        t_total = 100.0 * model.natural_period(params) * int(n_points)
+        t_total = 20.0 * model.natural_period(params) * int(n_points)
     return poincare_section_system(model.rhs, model.jac, y, model.pack(params), index=k, value=float(value),
                                    direction=direction, t_transient=t_transient, n_points=n_points,
                                    t_total=t_total, dt=dt, method=method, rtol=rtol, atol=atol,

@@ -1,0 +1,172 @@
+"""Bifurcation diagrams of Poincare points (Figures 6a and 10a): sweep one parameter,
+discard a transient, collect section points, estimate the period, label the motion.
+
+Period estimate (:func:`estimate_period`): the last K section points are grouped
+greedily into clusters whose members agree with the cluster's first point to within
+``tol`` times the spread (max - min) of those points, per coordinate (plane
+coordinate excluded; the spread is floored at 1e-6 of the coordinate's magnitude). The period is the number of clusters if it is at most K / 2
+(every cluster then recurs at least twice), else the motion is aperiodic on this
+record (period 0). Labels: "periodic" (period >= 1), "no crossing" (fewer than 2
+points), and for aperiodic records "chaotic" when lambda_1 is computed and
+:attr:`brakelib.lyapunov.LyapunovSpectrum.chaotic` holds, "quasi-periodic" when it
+is computed and does not hold, "aperiodic" when lambda_1 was not computed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .poincare import poincare_section, plane_index
+
+__all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
+           "param_setter", "SWEEP_PARAMS"]
+
+#: Named sweep parameters: name -> how a value changes the base Params.
+SWEEP_PARAMS = ("mu_s", "damping", "theta", "theta_deg", "p", "any Params field")
+
+
+def param_setter(name_or_callable) -> Callable:
+    """(base, value) -> Params. Names: "damping" (scale both dampings, keeps c_b/c_a),
+    "p" (brake pressure through eq. 29), any Params field or theta_deg; or a callable."""
+    if callable(name_or_callable):
+        return name_or_callable
+    name = str(name_or_callable)
+    if name == "damping":
+        return lambda base, v: base.with_damping(v)
+    if name == "p":
+        return lambda base, v: base.at_pressure(v)
+    return lambda base, v: base.replace(**{name: v})
+
+
+def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, tol: float = 1e-3) -> int:
+    """Number of distinct section points among the last K (see module docstring);
+    0 when aperiodic on the record, -1 if fewer than 2 points."""
+    pts = np.asarray(points, dtype=float)
+    if pts.shape[0] < 2:
+        return -1
+    if index is not None:
+        pts = np.delete(pts, index, axis=1)
+    q = pts[-K:]
+    # spread per coordinate, floored at 1e-6 of the coordinate's magnitude so that a
+    # period-1 record (spread = round-off) is not split by its own noise
+    scale = np.maximum(np.ptp(q, axis=0), 1e-6 * np.abs(q).max(axis=0))
+    scale = np.where(scale > 0, scale, 1.0)
+    reps: list[np.ndarray] = []
+    for x in q:
+        for r in reps:
+            if np.all(np.abs(x - r) <= tol * scale):
+                break
+        else:
+            reps.append(x)
+    nc = len(reps)
+    return nc if nc <= q.shape[0] // 2 else 0
+
+
+@dataclass(frozen=True)
+class BifurcationPoint:
+    """One parameter value: ``value``, section ``points`` (N, 4), ``period`` (see
+    :func:`estimate_period`), ``label``, ``lambda1`` (1/s, NaN if not computed) and its
+    ``lambda1_stderr``, ``final_state``."""
+
+    value: float
+    points: np.ndarray
+    period: int
+    label: str
+    lambda1: float
+    lambda1_stderr: float
+    final_state: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class BifurcationDiagram:
+    """``values`` (parameter), ``param`` (name), ``points`` list of (N_i, 4) arrays,
+    ``periods``, ``labels``, ``lambda1``, and the section settings."""
+
+    param: str
+    values: np.ndarray
+    points: list
+    periods: np.ndarray
+    labels: list
+    lambda1: np.ndarray
+    lambda1_stderr: np.ndarray
+    plane: str
+    plane_value: float
+    direction: int
+
+    def scatter(self, coord: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """(parameter values, coordinate) pairs for plotting the diagram."""
+        xs = np.concatenate([np.full(len(p), v) for v, p in zip(self.values, self.points)]) if self.points else np.empty(0)
+        ys = np.concatenate([p[:, coord] for p in self.points]) if self.points else np.empty(0)
+        return xs, ys
+
+
+def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, direction=1, t_transient=300.0,
+                      n_points=128, dt=None, y0=None, K=64, tol=1e-3, lyapunov=False, lyap_t_total=1000.0,
+                      lyap_kwargs=None) -> BifurcationPoint:
+    """Section, period, label (and optionally lambda_1) of one parameter set."""
+    sec = poincare_section(params, plane, plane_value, direction, t_transient=t_transient, n_points=n_points,
+                           dt=dt, y0=y0)
+    per = estimate_period(sec.points, sec.index, K=K, tol=tol)
+    lam, err = math.nan, math.nan
+    chaotic = None
+    if lyapunov:
+        from .lyapunov import lyapunov_spectrum
+
+        r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state,
+                              **(lyap_kwargs or {}))
+        lam, err, chaotic = r.lambda1, float(r.stderr[0]), r.chaotic
+    if per < 0:
+        label = "no crossing"
+    elif per > 0:
+        label = "periodic"
+    elif chaotic is None:
+        label = "aperiodic"
+    else:
+        label = "chaotic" if chaotic else "quasi-periodic"
+    return BifurcationPoint(value=float("nan") if value is None else float(value), points=sec.points, period=per,
+                            label=label, lambda1=lam, lambda1_stderr=err, final_state=sec.final_state)
+
+
+def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, direction=1, t_transient=300.0,
+                        n_points=128, dt=None, K=64, tol=1e-3, lyapunov=False, lyap_t_total=1000.0,
+                        continuation=False, t_transient_continued=None, progress=False) -> BifurcationDiagram:
+    """Sweep ``param`` (name, see :func:`param_setter`, or callable (base, v) -> Params)
+    over ``values``. With ``continuation`` each value starts from the previous value's
+    final state (after the first, the transient is ``t_transient_continued``,
+    default t_transient / 4) instead of :func:`brakelib.model.initial_state`.
+    For parallel sweeps without continuation use :func:`brakelib.sweep.sweep` with
+    :func:`bifurcation_point`."""
+    setter = param_setter(param)
+    name = param if isinstance(param, str) else getattr(param, "__name__", "param")
+    k, pname = plane_index(plane)
+    values = np.asarray(values, dtype=float)
+    pts, pers, labs, lams, errs = [], [], [], [], []
+    y0 = None
+    it = values
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(values, desc=f"bifurcation {name}")
+    pv = plane_value
+    for i, v in enumerate(it):
+        prm = setter(base, float(v))
+        ttr = t_transient if (not continuation or i == 0) else (
+            t_transient / 4 if t_transient_continued is None else t_transient_continued)
+        bp = bifurcation_point(prm, v, plane=plane, plane_value=plane_value, direction=direction, t_transient=ttr,
+                               n_points=n_points, dt=dt, y0=y0 if continuation else None, K=K, tol=tol,
+                               lyapunov=lyapunov, lyap_t_total=lyap_t_total)
+        if pv is None:
+            pv = {"fundamental": 0.6, "real": 0.0}.get(prm.name.rstrip("*"), float("nan"))
+        if continuation:
+            y0 = bp.final_state
+        pts.append(bp.points)
+        pers.append(bp.period)
+        labs.append(bp.label)
+        lams.append(bp.lambda1)
+        errs.append(bp.lambda1_stderr)
+    return BifurcationDiagram(param=name, values=values, points=pts, periods=np.array(pers, dtype=int), labels=labs,
+                              lambda1=np.array(lams), lambda1_stderr=np.array(errs), plane=pname,
+                              plane_value=float(pv) if pv is not None else float("nan"), direction=int(direction))

@@ -1,0 +1,111 @@
+"""Numerical onset of chaos (section 3.3): the parameter value at which lambda_1 first
+becomes positive beyond its error (:attr:`LyapunovSpectrum.chaotic`).
+
+Coarse scan of ``n_coarse`` evenly spaced values in [lo, hi], ordered from the
+non-chaotic end (smallest mu_s, or largest damping scale with ``chaos_above=False``)
+towards the chaotic end; the first chaotic value and its non-chaotic neighbour
+bracket the onset, which is then refined by bisection until the bracket is narrower
+than ``tol`` (in the parameter's unit). The result is the midpoint of the final
+bracket, so its error is at most tol / 2 *given* a single transition inside the
+coarse bracket: periodic windows (e.g. mu_s = 0.883 in the paper) narrower than the
+coarse spacing can be missed, and the bisection assumes the chaotic test is monotone
+across the bracket. Each evaluation costs one spectrum (t_transient + t_total).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bifurcation import param_setter
+from .lyapunov import lyapunov_spectrum
+
+__all__ = ["Onset", "chaos_onset"]
+
+
+@dataclass(frozen=True)
+class Onset:
+    """``value`` (onset estimate, or NaN if no chaos / chaos everywhere), ``bracket``
+    (non-chaotic, chaotic) values, ``tolerance``, ``found``, ``reason``, and every
+    evaluation: ``tested`` values, ``lambda1`` (1/s), ``lambda1_stderr``, ``chaotic``."""
+
+    param: str
+    value: float
+    bracket: tuple[float, float]
+    tolerance: float
+    found: bool
+    reason: str
+    tested: np.ndarray
+    lambda1: np.ndarray
+    lambda1_stderr: np.ndarray
+    chaotic: np.ndarray
+
+    def as_dict(self) -> dict:
+        return {"param": self.param, "value": self.value, "bracket": list(self.bracket), "tolerance": self.tolerance,
+                "found": self.found, "reason": self.reason, "tested": self.tested.tolist(),
+                "lambda1": self.lambda1.tolist(), "lambda1_stderr": self.lambda1_stderr.tolist(),
+                "chaotic": self.chaotic.tolist()}
+
+
+def chaos_onset(base, param="mu_s", lo: float = 0.6, hi: float = 0.9, *, chaos_above: bool = True,
+                n_coarse: int = 7, tol: float = 0.005, t_transient: float = 300.0, t_total: float = 1000.0,
+                dt=None, lyap_kwargs=None, evaluate=None) -> Onset:
+    """Chaos onset in ``param`` over [lo, hi] (see module docstring).
+
+    ``chaos_above`` True: chaos for values above the onset (mu_s); False: below it
+    (damping scale of the real brake: the onset is the largest chaotic scale).
+    ``evaluate`` (optional) replaces the spectrum: value -> (lambda1, stderr, chaotic).
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(f"range [{lo}, {hi}]: need lo < hi")
+    if n_coarse < 2:
+        raise ValueError("n_coarse must be >= 2")
+    if not tol > 0:
+        raise ValueError("tol must be > 0")
+    setter = param_setter(param)
+    name = param if isinstance(param, str) else "param"
+    log: dict[float, tuple[float, float, bool]] = {}
+
+    def ev(v: float):
+        if v not in log:
+            if evaluate is not None:
+                log[v] = tuple(evaluate(v))
+            else:
+                r = lyapunov_spectrum(setter(base, v), t_transient=t_transient, t_total=t_total, dt=dt,
+                                      **(lyap_kwargs or {}))
+                log[v] = (r.lambda1, float(r.stderr[0]), r.chaotic)
+        return log[v][2]
+
+    grid = np.linspace(lo, hi, int(n_coarse))
+    if not chaos_above:
+        grid = grid[::-1]
+    prev = None
+    bracket = None
+    for v in grid:
+        if ev(float(v)):
+            bracket = (prev, float(v))
+            break
+        prev = float(v)
+    if bracket is None:
+        return _result(name, math.nan, (math.nan, math.nan), tol, False, "no chaos in range", log)
+    if bracket[0] is None:
+        return _result(name, math.nan, (math.nan, bracket[1]), tol, False, "chaotic at the start of the range", log)
+    a, b = bracket  # a regular, b chaotic
+    while abs(b - a) > tol:
+        mid = 0.5 * (a + b)
+        if ev(mid):
+            b = mid
+        else:
+            a = mid
+    return _result(name, 0.5 * (a + b), (a, b), tol, True, "", log)
+
+
+def _result(name, value, bracket, tol, found, reason, log) -> Onset:
+    vs = np.array(list(log))
+    order = np.argsort(vs)
+    vals = [log[v] for v in vs[order]]
+    return Onset(param=name, value=float(value), bracket=(float(bracket[0]), float(bracket[1])), tolerance=float(tol),
+                 found=found, reason=reason, tested=vs[order],
+                 lambda1=np.array([x[0] for x in vals]), lambda1_stderr=np.array([x[1] for x in vals]),
+                 chaotic=np.array([bool(x[2]) for x in vals]))

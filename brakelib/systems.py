@@ -1,0 +1,67 @@
+"""Reference systems with brakelib's ``rhs(y, p, out)`` / ``jac(y, p, J)`` signature,
+for validating :mod:`brakelib.lyapunov` and :mod:`brakelib.poincare`: Lorenz
+(sigma, rho, beta = ``LORENZ_P``; spectrum 0.9056, 0, -14.5723 1/s), the damped
+linear oscillator x'' + 2 zeta w x' + w^2 x = 0 (both exponents -zeta w when
+underdamped) and the diagonal system y' = diag(p) y (exponents p).
+
+Define your own systems the same way, in an importable module with
+``@njit(cache=True)``: numba's on-disk cache of the shared integrator kernels stores
+every system's function type, and functions from ``__main__`` or a notebook cannot be
+re-imported from that cache (numba then fails with "underlying object has
+vanished"); with such functions use a private ``NUMBA_CACHE_DIR``.
+"""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def lorenz_rhs(y, p, out):
+    s, r, b = p[0], p[1], p[2]
+    out[0] = s * (y[1] - y[0])
+    out[1] = y[0] * (r - y[2]) - y[1]
+    out[2] = y[0] * y[1] - b * y[2]
+
+
+@njit(cache=True)
+def lorenz_jac(y, p, J):
+    s, r, b = p[0], p[1], p[2]
+    J[0, 0] = -s
+    J[0, 1] = s
+    J[0, 2] = 0.0
+    J[1, 0] = r - y[2]
+    J[1, 1] = -1.0
+    J[1, 2] = -y[0]
+    J[2, 0] = y[1]
+    J[2, 1] = y[0]
+    J[2, 2] = -b
+
+
+LORENZ_P = np.array([10.0, 28.0, 8.0 / 3.0])
+
+
+@njit(cache=True)
+def osc_rhs(y, p, out):
+    """x'' + 2 zeta w x' + w^2 x = 0, p = [zeta, w]."""
+    out[0] = y[1]
+    out[1] = -2.0 * p[0] * p[1] * y[1] - p[1] * p[1] * y[0]
+
+
+@njit(cache=True)
+def osc_jac(y, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = -p[1] * p[1]
+    J[1, 1] = -2.0 * p[0] * p[1]
+
+
+@njit(cache=True)
+def diag_rhs(y, p, out):
+    for i in range(y.shape[0]):
+        out[i] = p[i] * y[i]
+
+
+@njit(cache=True)
+def diag_jac(y, p, J):
+    for i in range(y.shape[0]):
+        for j in range(y.shape[0]):
+            J[i, j] = p[i] if i == j else 0.0

@@ -1,0 +1,57 @@
+"""Period estimate, bifurcation diagram, chaos onset."""
+import numpy as np
+import pytest
+
+from brakelib import presets
+from brakelib.bifurcation import bifurcation_diagram, bifurcation_point, estimate_period, param_setter
+from brakelib.onset import chaos_onset
+
+
+def test_estimate_period_synthetic():
+    rng = np.random.default_rng(0)
+    cyc = rng.normal(size=(3, 4))
+    pts = np.tile(cyc, (30, 1)) + 1e-9 * rng.normal(size=(90, 4))
+    assert estimate_period(pts, K=60) == 3
+    assert estimate_period(rng.normal(size=(100, 4)), K=64) == 0
+    assert estimate_period(np.zeros((1, 4))) == -1
+    assert estimate_period(np.tile([[1.0, 2.0]], (10, 1))) == 1
+
+
+def test_param_setter():
+    base = presets.real()
+    assert param_setter("damping")(base, 0.5).c_a == pytest.approx(1800.0)
+    assert param_setter("mu_s")(base, 0.7).mu_s == 0.7
+    assert param_setter("p")(base, 40.0).k_H == pytest.approx(base.k_H * 2)
+
+
+def test_real_brake_nominal_is_periodic():
+    # model.default_dt is too coarse for the real brake's load-dependent stick rate:
+    # the section points then jitter by 1e-3; at default_dt / 8 they agree to < 1e-10
+    from brakelib.model import default_dt
+
+    p = presets.real()
+    bp = bifurcation_point(p, 1.0, plane="y_b", plane_value=0.0, direction=1, t_transient=0.05,
+                           n_points=40, K=32, dt=default_dt(p) / 8)
+    assert bp.period == 1 and bp.label == "periodic"
+
+
+def test_diagram_continuation():
+    from brakelib.model import default_dt
+
+    d = bifurcation_diagram(presets.real(), "damping", [1.0, 0.98], plane_value=0.0, t_transient=0.04, n_points=40,
+                            K=32, continuation=True, t_transient_continued=0.04, dt=default_dt(presets.real()) / 8)
+    assert list(d.periods) == [1, 1] and d.param == "damping" and d.plane_value == 0.0
+    xs, ys = d.scatter(0)
+    assert xs.shape == ys.shape == (80,)
+
+
+def test_onset_bisection_with_stub():
+    # a stub evaluator with a known threshold checks the bracketing logic and tolerance
+    ev = lambda v: (v - 0.8237, 0.001, v > 0.8237)  # noqa: E731
+    r = chaos_onset(presets.fundamental(), "mu_s", 0.6, 0.9, n_coarse=7, tol=1e-3, evaluate=ev)
+    assert r.found and abs(r.value - 0.8237) <= 5e-4 and r.bracket[1] - r.bracket[0] <= 1e-3
+    r2 = chaos_onset(presets.real(), "damping", 0.1, 1.0, chaos_above=False, tol=0.01,
+                     evaluate=lambda v: (0.3 - v, 0.0, v < 0.3))
+    assert r2.found and abs(r2.value - 0.3) <= 0.005
+    r3 = chaos_onset(presets.fundamental(), "mu_s", 0.6, 0.9, evaluate=lambda v: (0.0, 0.0, False))
+    assert not r3.found and r3.reason == "no chaos in range"

@@ -1,0 +1,108 @@
+"""Lyapunov spectra: exactly known systems, Lorenz, the brake model's sum rule."""
+import math
+
+import numpy as np
+import pytest
+
+from brakelib.systems import LORENZ_P, diag_jac, diag_rhs, lorenz_jac, lorenz_rhs, osc_jac, osc_rhs
+from brakelib import lyapunov as L
+from brakelib import presets
+
+
+def test_diagonal_linear_system_exact():
+    # exponents of y' = diag(a) y are the a_i; RK4's per-step error in log|R(h a)|/h
+    # is ~ (h a)^5 / 120 / h < 1e-12 for h = 1e-3, |a| <= 3.
+    r = L.lyapunov_spectrum_system(diag_rhs, diag_jac, [1.0, 1.0, 1.0], np.array([-2.0, 0.5, -3.0]),
+                                   t_transient=0.0, t_total=10.0, dt=1e-3)
+    np.testing.assert_allclose(r.exponents, [0.5, -2.0, -3.0], atol=1e-9)
+    assert r.trace_mean == pytest.approx(-4.5, abs=1e-12)
+    assert abs(r.sum_check) < 1e-9
+    assert r.kaplan_yorke_dimension == pytest.approx(1 + 0.5 / 2.0)
+
+
+def test_damped_oscillator_both_exponents_minus_zeta_w():
+    zeta, w = 0.1, 2.0
+    r = L.lyapunov_spectrum_system(osc_rhs, osc_jac, [1.0, 0.0], np.array([zeta, w]), t_transient=0.0,
+                                   t_total=400.0, dt=1e-3)
+    # the sum equals the (constant) trace -2 zeta w up to RK4 error; each exponent
+    # converges to -zeta w with an O(log(cond)/T) bounded oscillation: 2/T = 5e-3
+    assert r.exponents.sum() == pytest.approx(-2 * zeta * w, abs=1e-8)
+    np.testing.assert_allclose(r.exponents, [-zeta * w] * 2, atol=5e-3)
+    assert not r.chaotic
+    assert r.kaplan_yorke_dimension == 0.0
+
+
+@pytest.fixture(scope="module")
+def lorenz():
+    return L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, t_transient=50.0,
+                                      t_total=1000.0, dt=0.005, renorm_every=5)
+
+
+def test_lorenz_spectrum(lorenz):
+    # reference (Sprott, long runs): 0.9056, 0, -14.5723 1/s. The statistical error of
+    # lambda_1 over T = 1000 is ~0.01 (stderr below); tolerance 0.03 = 3 sigma.
+    lam = lorenz.exponents
+    assert lam[0] == pytest.approx(0.9056, abs=0.03)
+    assert lam[1] == pytest.approx(0.0, abs=0.01)
+    assert lam[2] == pytest.approx(-14.5723, abs=0.03)
+    # trace is exactly -(sigma + 1 + beta) everywhere
+    assert lam.sum() == pytest.approx(-(10 + 1 + 8 / 3), abs=1e-3)
+    assert abs(lorenz.sum_check) < 1e-3
+    assert lorenz.zero_index == 1
+    assert lorenz.chaotic and lorenz.sustained
+    assert lorenz.kaplan_yorke_dimension == pytest.approx(2.062, abs=0.005)
+    assert np.all(lorenz.stderr > 0) and lorenz.stderr[0] < 0.03
+    np.testing.assert_allclose(lorenz.exponents_bits, lam / math.log(2))
+
+
+def test_running_and_blocks(lorenz):
+    assert lorenz.block_estimates.shape == (20, 3)
+    assert lorenz.running.shape[1] == 3 and np.all(np.diff(lorenz.running_times) > 0)
+    np.testing.assert_allclose(lorenz.running[-1], lorenz.exponents, atol=1e-12)
+    assert lorenz.running_times[-1] == pytest.approx(lorenz.t_total)
+    np.testing.assert_allclose(lorenz.block_estimates.mean(axis=0), lorenz.exponents, atol=1e-10)
+
+
+def test_brake_sum_rule_and_zero_exponent():
+    from brakelib.model import default_dt
+
+    p = presets.real()
+    # default_dt resolves the nominal stick rate only; the load-dependent rate needs /8
+    r = L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.03, dt=default_dt(p) / 8)
+    # Liouville: sum of exponents = time-averaged trace of J (same time grid)
+    assert abs(r.sum_check) < 1e-3 * abs(r.trace_mean)
+    # a bounded non-stationary flow has one zero exponent
+    assert abs(r.exponents[r.zero_index]) < 0.01 * abs(r.exponents[-1])
+    with pytest.warns(RuntimeWarning, match="reduce dt"):
+        L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.005)
+    assert list(r.exponents) == sorted(r.exponents, reverse=True)
+
+
+def test_determinism():
+    p = presets.real()
+    a = L.lyapunov_spectrum(p, t_transient=0.01, t_total=0.01)
+    b = L.lyapunov_spectrum(p, t_transient=0.01, t_total=0.01)
+    assert np.array_equal(a.exponents, b.exponents) and np.array_equal(a.block_estimates, b.block_estimates)
+    assert a.trace_mean == b.trace_mean
+
+
+def test_divergence_raises():
+    # anti-damped linear system: blows past the limit
+    with pytest.raises(RuntimeError, match="diverged"):
+        L.lyapunov_spectrum_system(diag_rhs, diag_jac, [1.0], np.array([50.0]), t_transient=0.0, t_total=10.0,
+                                   dt=1e-3, limit=1e6)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError):
+        L.lyapunov_spectrum_system(diag_rhs, diag_jac, [1.0], np.array([-1.0]), t_transient=0.0, t_total=1.0,
+                                   dt=-1.0)
+    with pytest.raises(ValueError):
+        L.lyapunov_spectrum(presets.real(), t_transient=0.0, t_total=0.001, n_blocks=1)
+
+
+def test_kaplan_yorke():
+    assert L.kaplan_yorke([0.142, 0.0, -0.167, -454]) == pytest.approx(2.85, abs=0.005)
+    assert L.kaplan_yorke([71, 0.0, -1062, -1.61e5]) == pytest.approx(2.07, abs=0.005)
+    assert L.kaplan_yorke([-1, -2]) == 0.0
+    assert L.kaplan_yorke([1, 0.5]) == 2.0
