@@ -20,7 +20,10 @@ CHROMIUM  := /usr/bin/chromium
 
 # Every cache and config dir lives in the build tree, never in $HOME.
 export PATH                := $(BIN):$(PATH)
-export NUMBA_CACHE_DIR     := $(CACHE)/numba
+# numba does not invalidate a cached kernel when a module it calls changes, so the
+# cache is keyed on a hash of the library sources: an edit starts a fresh cache.
+SRC_HASH := $(shell cat brakelib/*.py brakelib/cli/*.py 2>/dev/null | sha1sum | cut -c1-12)
+export NUMBA_CACHE_DIR     := $(CACHE)/numba/$(SRC_HASH)
 export MPLCONFIGDIR        := $(CACHE)/mpl
 export JUPYTER_CONFIG_DIR  := $(CACHE)/jupyter/config
 export JUPYTER_DATA_DIR    := $(CACHE)/jupyter/data

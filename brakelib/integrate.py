@@ -92,6 +92,40 @@ _E1, _E3, _E4, _E5, _E6, _E7 = (
 )
 
 
+# Dormand-Prince continuous extension of order 4 (Hairer, Norsett & Wanner II.6;
+# the coefficients of scipy's RK45.P): y(t + s h) = y + h sum_i k_i sum_j P[i, j] s^(j+1).
+_P = np.array([
+    [1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0, -12715105075.0 / 11282082432.0],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0, 87487479700.0 / 32700410799.0],
+    [0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0, -10690763975.0 / 1880347072.0],
+    [0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0, 701980252875.0 / 199316789632.0],
+    [0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0, -1453857185.0 / 822651844.0],
+    [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
+])
+
+
+@njit(cache=True)
+def dopri_dense(ws, i, h, s):
+    """Component i at the fraction s of the last accepted DOPRI5 step (4th order).
+    After :func:`advance`: k1 = ws[9], k2..k6 = ws[1..5], k7 = ws[0], old state ws[8]."""
+    acc = 0.0
+    for r in range(7):
+        if r == 0:
+            kr = ws[9, i]
+        elif r == 6:
+            kr = ws[0, i]
+        else:
+            kr = ws[r, i]
+        q = 0.0
+        sp = s
+        for j in range(4):
+            q += _P[r, j] * sp
+            sp *= s
+        acc += kr * q
+    return ws[8, i] + h * acc
+
+
 @njit(cache=_CACHE_SYSTEM_ARGS)
 def _rk4(rhs, jac, n, m, z, p, h, ws, J):
     dim = z.shape[0]
@@ -219,7 +253,10 @@ def integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, 
         while k < nout and t_out[k] <= t_new:
             s = (t_out[k] - t) / h_taken
             for i in range(n):
-                Z_out[k, i] = hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h_taken, s)
+                if method == RK4:
+                    Z_out[k, i] = hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h_taken, s)
+                else:
+                    Z_out[k, i] = dopri_dense(ws, i, h_taken, s)
             k += 1
         t = t_new
         if method != RK4:

@@ -18,6 +18,7 @@ about it, and :func:`simulate`, the reader-level trajectory call.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,8 @@ from numba import njit
 from . import integrate as _int
 from .friction import dmu_kernel, mu_kernel
 from .presets import Params
+
+_self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attributes
 
 __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
            "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
@@ -217,10 +220,21 @@ def stick_rate(params: Params) -> float:
     return params.mu_s * params.alpha_mu * params.N * math.cos(params.theta) ** 2 / (params.V * params.m_a)
 
 
+STEPS_PER_PERIOD = 1600
+
+
 def default_dt(params: Params) -> float:
-    """A fixed step resolving both the squeal period (>= 200 steps) and the stiff
-    stick zone (dt <= 1 / stick rate, RK4's stability limit is 2.78 / rate)."""
-    return min(natural_period(params) / 200.0, 1.0 / stick_rate(params))
+    """The default fixed RK4 step, s: min(T / 1600, 1 / stick rate), T the sprag period.
+
+    Two limits: RK4 is stable only for dt < 2.78 / rate in the stiff stick zone
+    (:func:`stick_rate`; this binds for the fundamental model), and the friction
+    reversal at zeta = 0 must be resolved: in the real brake at 10% damping the
+    sliding ratio crosses the stick band |zeta| < zeta_c in about 0.4 us, a tenth of
+    T/200 (the paper's "at least 100 steps per period" is not enough there: section
+    points jitter by 1e-3 and the Lyapunov sum rule fails at T/200). 1600 steps per
+    period is the coarsest step at which the book's step-halving checks agree.
+    """
+    return min(natural_period(params) / STEPS_PER_PERIOD, 1.0 / stick_rate(params))
 
 
 def blowup_limit(params: Params) -> float:
@@ -228,6 +242,15 @@ def blowup_limit(params: Params) -> float:
     static deflection N / k_a plus the velocity scale V (any physical motion of
     this model stays many orders of magnitude below)."""
     return 1e6 * (params.N / params.k_a + params.V)
+
+
+@njit(cache=True)
+def _simulate_kernel(y, p, h, method, rtol, atol, hmin, limit, t_out, Y, ws, J):
+    """:func:`brakelib.integrate.integrate_sampled` for this model, with rhs/jac as
+    globals so that numba's disk cache serves a fresh process."""
+    _int.init_workspace(_self.rhs, _self.jac, 4, 0, y, p, ws, J)
+    return _int.integrate_sampled(_self.rhs, _self.jac, 4, 0, y, p, h, method, rtol, atol, hmin, limit, t_out, Y,
+                                  ws, J)
 
 
 @dataclass(frozen=True)
@@ -294,10 +317,8 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
             raise ValueError(f"t_out must end in [t_transient, t_end] = [{t_transient}, {t_end}] s")
     p = pack(params)
     ws, J = _int.new_workspace(NSTATE, 0)
-    _int.init_workspace(rhs, jac, NSTATE, 0, y, p, ws, J)
     Y = np.empty((t_out.size, NSTATE))
-    status, steps = _int.integrate_sampled(rhs, jac, NSTATE, 0, y, p, dt, code, rtol, atol, 1e-14 * t_end,
-                                           blowup_limit(params), t_out, Y, ws, J)
+    status, steps = _simulate_kernel(y, p, dt, code, rtol, atol, 1e-14 * t_end, blowup_limit(params), t_out, Y, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"simulate({params.name}, mu_s={params.mu_s}): {_int.STATUS_MESSAGES[status]}")
     zeta = sliding_ratio(params, Y[:, 2])

@@ -26,9 +26,10 @@ the book's *model* chapter repeats the evidence):
     Table 1 lists k_mu2 = -5.62e-5 and section 3.1 describes oscillation on the
     falling branch. Inverting the paper's own formulas gives two candidates
     (:func:`theta_A_candidates`): eq. (22) = -5.62e-5 at mu_s = 0.5 gives
-    theta_A = 31.5 mrad; the text's friction-slope damping
-    k_mu2 N / (zeta_c V) = -0.99 Ns/m at mu_s = 0.85 gives 179 mrad.
-    See ``FUNDAMENTAL_THETA_A`` for the choice and its evidence.
+    theta_A = 31.2 mrad; the text's friction-slope damping
+    k_mu2 N / (zeta_c V) = -0.99 Ns/m at mu_s = 0.85 gives 190 mrad. Only the second
+    reproduces the route to chaos of section 3.1; the preset uses it. See
+    ``FUNDAMENTAL_THETA_A`` for the evidence.
 
 Brake pressure (real brake)
     Eq. (29) gives k_H(p) = k_H0 p^(1/2). The paper says m_b and k_b also depend on
@@ -320,9 +321,25 @@ def theta_A_candidates() -> dict[str, float]:
 
 
 #: Decision for the fundamental model's angle of attack: which candidate of
-#: :func:`theta_A_candidates` the preset uses. See the module docstring and the
-#: book's *fundamental* chapter for the evidence (route to chaos in mu_s).
-FUNDAMENTAL_THETA_A = "kmu2"
+#: :func:`theta_A_candidates` the preset uses.
+#:
+#: Evidence (Poincare sections on y_b = 0.6 and Lyapunov spectra, RK4 at
+#: model.default_dt, 300 s transient; the book's *fundamental* chapter recomputes it):
+#:
+#: - ``"text"`` (0.190 rad) reproduces section 3.1's route to chaos: period doubling
+#:   (4, 8, 32 points crossing upwards at mu_s = 0.75, 0.8, 0.82, i.e. the paper's
+#:   8 and 16 counting both crossing directions), chaos at 0.85 with spectrum
+#:   ~[0.146, 0, -0.173, -830] 1/s and Kaplan-Yorke dimension 2.84 (paper:
+#:   [0.142, 0, -0.167, -454], 2.85), a periodic window at 0.883 (6 upward points,
+#:   paper ~12), and an eq. (21) root for Figure 11a's 30% damping / 0.8% N case.
+#: - ``"kmu2"`` (31 mrad) reproduces Table 1's k_mu2 but its limit cycle stays small
+#:   (it never reaches y_b = 0.6 below mu_s = 0.85), lambda_1 ~ 0 at every mu_s,
+#:   and eq. (21) has no root for Figure 11a's second case.
+#: - ``"table"`` (0) has mu = 0 at rest: no falling-branch squeal at all.
+#:
+#: So Table 1's k_mu2 = -5.62e-5 is inconsistent with the dynamics the paper reports;
+#: we keep the text's value and report Table 1's k_mu2 as not reproduced.
+FUNDAMENTAL_THETA_A = "text"
 
 
 def fundamental(theta_A: str | float = FUNDAMENTAL_THETA_A, **changes: Any) -> Params:

@@ -4,11 +4,10 @@ for validating :mod:`brakelib.lyapunov` and :mod:`brakelib.poincare`: Lorenz
 linear oscillator x'' + 2 zeta w x' + w^2 x = 0 (both exponents -zeta w when
 underdamped) and the diagonal system y' = diag(p) y (exponents p).
 
-Define your own systems the same way, in an importable module with
-``@njit(cache=True)``: numba's on-disk cache of the shared integrator kernels stores
-every system's function type, and functions from ``__main__`` or a notebook cannot be
-re-imported from that cache (numba then fails with "underlying object has
-vanished"); with such functions use a private ``NUMBA_CACHE_DIR``.
+Define your own systems the same way (``@njit`` functions with these signatures).
+The generic kernels that take a system as an argument are compiled once per process
+(numba cannot reuse their disk cache across processes, see
+:data:`brakelib.integrate._CACHE_SYSTEM_ARGS`); the brake model's kernels are cached.
 """
 import numpy as np
 from numba import njit

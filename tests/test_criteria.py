@@ -260,7 +260,7 @@ def test_limit_cycle_amplitude_grows_with_friction():
 
 
 def test_limit_cycle_absent_cases():
-    L = lc.limit_cycle(presets.fundamental())  # mu_s = 0.5: positive effective damping
+    L = lc.limit_cycle(presets.fundamental(theta_A="kmu2"))  # mu_s = 0.5: positive effective damping
     assert not L.exists and L.balance > 0 and L.velocity_amplitude is None and "positive" in L.reason
     L = lc.limit_cycle(presets.real())  # mu_s = 0.8: too much negative damping for eq. (15)
     assert not L.exists and L.balance < -math.pi and L.negative_sliding and L.phase is None

@@ -67,14 +67,14 @@ def test_brake_sum_rule_and_zero_exponent():
     from brakelib.model import default_dt
 
     p = presets.real()
-    # default_dt resolves the nominal stick rate only; the load-dependent rate needs /8
-    r = L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.03, dt=default_dt(p) / 8)
+    r = L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.03)  # default_dt: T / 1600
     # Liouville: sum of exponents = time-averaged trace of J (same time grid)
     assert abs(r.sum_check) < 1e-3 * abs(r.trace_mean)
     # a bounded non-stationary flow has one zero exponent
     assert abs(r.exponents[r.zero_index]) < 0.01 * abs(r.exponents[-1])
+    # at the paper's coarser T / 200 the friction reversal is under-resolved: warned
     with pytest.warns(RuntimeWarning, match="reduce dt"):
-        L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.005)
+        L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.005, dt=8 * default_dt(p))
     assert list(r.exponents) == sorted(r.exponents, reverse=True)
 
 

@@ -303,7 +303,9 @@ def test_sampling_does_not_change_the_steps(method):
 # integrators against scipy DOP853
 CASES = {
     # fundamental: mu_s = 0.65, ~6 squeal periods (T ~ 1.4 s) of growth into the limit cycle
-    "fundamental": (lambda: presets.fundamental(mu_s=0.65), 10.0),
+    # (theta_A = "kmu2": a smooth growth phase that never sticks within 10 s, so the
+    # asymptotic order of the methods is visible at coarse steps)
+    "fundamental": (lambda: presets.fundamental(theta_A="kmu2", mu_s=0.65), 10.0),
     # real brake, 10 % damping: ~15 periods (T ~ 0.34 ms), growth and negative sliding
     "real": (lambda: presets.real().with_damping(0.1), 5e-3),
 }
@@ -379,9 +381,6 @@ def test_dopri5_error_follows_tolerance(name):
     assert errs[0] < 1e-5 * 1e3
 
 
-@pytest.mark.xfail(strict=True, reason="dopri5 samples between steps by cubic Hermite interpolation "
-                   "(O(h^4) local error), which exceeds the O(h^5) step error at tight rtol; "
-                   "see report: use the Dormand-Prince continuous extension")
 def test_dopri5_sampled_error_in_units_of_rtol():
     p, T, t_out, Y, scale = reference("fundamental")
     rtol = 1e-10

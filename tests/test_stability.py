@@ -290,5 +290,5 @@ def test_effective_damping_section_3_1_numbers():
     assert e.slope_stick == pytest.approx(1532, rel=1e-3)
     assert e.slope_sliding == pytest.approx(-0.99, rel=1e-9)
     assert e.squeal  # stiffness coupling and falling friction: squeal
-    assert not st.effective_damping(presets.fundamental()).squeal  # mu_s = 0.5: stable
+    assert not st.effective_damping(presets.fundamental(theta_A="kmu2")).squeal  # mu_s = 0.5: stable
     assert st.effective_damping(presets.real()).squeal
