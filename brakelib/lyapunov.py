@@ -38,7 +38,7 @@ contraction rate of the system (the only natural rate scale that does not need t
 user to pick units): it keeps a converged zero exponent of a periodic orbit
 (lambda_1 ~ 1e-6 |lambda_n| numerically) from being called chaotic when the block
 scatter happens to be tiny. ``sustained`` additionally requires lambda_1 to be
-positive beyond error in the last quarter of the window (block) estimates, so
+positive beyond error over the second half of the window (block) estimates, so
 transient chaos that settles to a periodic orbit is reported as not sustained.
 """
 from __future__ import annotations
@@ -110,7 +110,7 @@ def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_eve
     # transient: state only
     _int.init_workspace(rhs, jac, n, 0, y, p, ws, J)
     for s in range(n_transient_steps):
-        _int.advance(rhs, jac, n, 0, y, p, h, _int.RK4, 0.0, 0.0, 0.0, ws, J)
+        _int.rk4_step(rhs, jac, n, 0, y, p, h, ws, J)
         if _int.diverged(y, n, limit):
             return _int.DIVERGED, s + 1
     # tangent vectors start as the identity
@@ -132,7 +132,7 @@ def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_eve
     steps = n_transient_steps
     for r in range(n_ren):
         for s in range(renorm_every):
-            _int.advance(rhs, jac, n, m, z, p, h, _int.RK4, 0.0, 0.0, 0.0, ws, J)
+            _int.rk4_step(rhs, jac, n, m, z, p, h, ws, J)
             steps += 1
             if _int.diverged(z, n, limit):
                 return _int.DIVERGED, steps
@@ -310,7 +310,7 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     thr = float(2 * stderr[0] + rel_tol * abs(lam[-1]))
     chaotic = bool(lam[0] > thr)
     w = blocks[:, 0]
-    tail = w[-max(2, n_blocks // 4):]
+    tail = w[n_blocks // 2:]
     tail_err = tail.std(ddof=1) / math.sqrt(tail.size)
     sustained = bool(chaotic and tail.mean() > 2 * tail_err + rel_tol * abs(lam[-1]))
     tm = float(trace[0])

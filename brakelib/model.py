@@ -54,7 +54,7 @@ def pack(params: Params) -> np.ndarray:
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(y, p, out):
     """Eqs. (2)-(5) as a first-order system: out = dy/dt (SI units)."""
     st, ct, da = p[I_ST], p[I_CT], p[I_DA]
@@ -69,7 +69,7 @@ def rhs(y, p, out):
     out[3] = (-p[I_CB] * y[3] - p[I_KB] * y[1] + fn) / p[I_MB]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def jac(y, p, J):
     """Analytical Jacobian d(rhs)/dy of :func:`rhs` (4 x 4, written into J)."""
     st, ct, da, kh = p[I_ST], p[I_CT], p[I_DA], p[I_KH]
@@ -233,6 +233,12 @@ def default_dt(params: Params) -> float:
     T/200 (the paper's "at least 100 steps per period" is not enough there: section
     points jitter by 1e-3 and the Lyapunov sum rule fails at T/200). 1600 steps per
     period is the coarsest step at which the book's step-halving checks agree.
+
+    The stick rate is estimated with the static load N. When the dynamic contact
+    force k_H (y_a sin(theta) - y_b) dominates N (e.g. Figure 11a's case with 0.8% of
+    the nominal N), the true rate is higher: pass a smaller ``dt`` explicitly. A step
+    that is too coarse makes the integration diverge (raised as an error) or the
+    Lyapunov sum rule fail (warned).
     """
     return min(natural_period(params) / STEPS_PER_PERIOD, 1.0 / stick_rate(params))
 

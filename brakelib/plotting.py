@@ -262,3 +262,30 @@ def lyapunov_convergence(spectra, titles: Sequence[str]):
         ax.legend(ncol=2)
     fig.tight_layout()
     return fig
+
+
+def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
+    """lambda_1 over a two-parameter grid (colour, symmetric log scale) with the
+    criteria of a :class:`~brakelib.criteria.CriticalCurve` drawn on top."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    lim = max(float(np.nanmax(np.abs(m.lambda1))), 1e-12)
+    norm = mpl.colors.SymLogNorm(linthresh=lim / 100, vmin=-lim, vmax=lim)
+    mesh = ax.pcolormesh(m.x, m.y, m.lambda1, shading="nearest", cmap="RdBu_r", norm=norm)
+    fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
+    yy, xx = np.nonzero(m.chaotic)
+    ax.plot(m.x[xx], m.y[yy], "k.", ms=3, label=r"chaotic ($\lambda_1 > 2\,$s.e.)")
+    yy, xx = np.nonzero(m.unbounded)
+    if yy.size:
+        ax.plot(m.x[xx], m.y[yy], "x", color="0.3", ms=6, label="unbounded")
+    if curves is not None:
+        s, n = curves.arrays()
+        ax.plot(curves.values, s, "k-", label="eq. (19)")
+        if np.any(np.isfinite(n)):
+            ax.plot(curves.values, n, "k--", label="eq. (21)")
+    ax.set_xlabel(label(xlabel))
+    ax.set_ylabel(label("mu_s"))
+    ax.set_ylim(m.y.min(), m.y.max())
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return fig
