@@ -1,51 +1,73 @@
-"""Maps of the largest Lyapunov exponent over two parameters, and the simulated chaos
-onsets read off them (Figure 11's markers; the maps themselves go beyond the paper).
+"""Maps of the largest Lyapunov exponent and the Poincare period over two parameters,
+and the simulated chaos onsets read off them (Figure 11's markers; the maps
+themselves go beyond the paper).
 
-Each grid point is one :func:`brakelib.lyapunov.lyapunov_spectrum`, evaluated through
-:func:`brakelib.sweep.sweep`, so a map runs on a local process pool or a Dask cluster
-with identical results. The onset along a column is the smallest value of the row
-parameter at which the motion is chaotic (lambda_1 > 2 stderr, see
-:mod:`brakelib.lyapunov`), known to within the grid spacing.
+Each grid point is one Poincare section followed by one Lyapunov spectrum on the same
+trajectory (:func:`map_point`), evaluated through :func:`brakelib.sweep.sweep`, so a
+map runs on a local process pool or a Dask cluster with identical results. The onset
+along a column is the smallest value of the row parameter at which the motion is
+chaotic, known to within the grid spacing, by either of two definitions: lambda_1 > 2
+stderr (:mod:`brakelib.lyapunov`), or an aperiodic section (the paper's "non-closed
+limit cycle" of section 3.3).
 """
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
 
+from .bifurcation import estimate_period
 from .lyapunov import lyapunov_spectrum
+from .poincare import poincare_section
 from .presets import Params
 from .sweep import sweep
 
-__all__ = ["lambda1_point", "LyapunovMap", "lyapunov_map"]
+__all__ = ["map_point", "LyapunovMap", "lyapunov_map"]
 
 
-def lambda1_point(base: Params, t_transient: float, t_total: float, dt: float | None = None,
-                  **values) -> tuple[float, float, bool, bool]:
-    """(lambda_1 in 1/s, its standard error, chaotic, unbounded) at
-    ``base.replace(**values)`` (``dt`` None: :func:`brakelib.model.default_dt`).
+def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
+              **values) -> tuple[float, float, bool, bool, int, bool]:
+    """(lambda_1 in 1/s, its standard error, chaotic, unbounded, period, sum_rule_ok) at
+    ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) on
+    the preset's plane after ``t_transient`` s, then the spectrum over ``t_total`` s
+    continuing the same trajectory (:func:`brakelib.bifurcation.bifurcation_point`).
+    Period -1: the plane is not reached; 0: aperiodic (the paper's "non-closed limit
+    cycle", its criterion for the onset of chaos in section 3.3). ``sum_rule_ok`` is
+    False where the spectrum's sum missed the mean Jacobian trace by more than 1% (the
+    step under-resolves the fastest contraction; lambda_1 is much less affected), so a
+    map reports such points instead of printing a warning for each.
 
     A trajectory that escapes to infinity (possible in the bilateral-contact model when
     the static load N is small: the tensile contact force reverses the friction and
-    pumps energy) is reported as unbounded, with lambda_1 = stderr = 0 and chaotic
-    False, instead of aborting the whole map. Module-level so that sweeps can pickle it.
+    pumps energy) is reported as unbounded, with lambda_1 = stderr = 0, chaotic False
+    and period -1, instead of aborting the whole map. Module-level so that sweeps can
+    pickle it.
     """
+    prm = base.replace(**values)
     try:
-        s = lyapunov_spectrum(base.replace(**values), t_transient=t_transient, t_total=t_total, dt=dt)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RuntimeWarning)
+            sec = poincare_section(prm, "y_b", None, 0, t_transient=t_transient, n_points=n_points, dt=dt)
+            spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=t_total, dt=dt, y0=sec.final_state)
     except RuntimeError as e:
         if "diverged" not in str(e):
             raise
-        return 0.0, 0.0, False, True
-    return float(s.exponents[0]), float(s.stderr[0]), bool(s.chaotic), False
+        return 0.0, 0.0, False, True, -1, True
+    sum_ok = not any("sum of exponents" in str(w.message) for w in caught)
+    period = estimate_period(sec.points, sec.index, K=n_points // 2)
+    return float(spec.exponents[0]), float(spec.stderr[0]), bool(spec.chaotic), False, int(period), sum_ok
 
 
 @dataclass(frozen=True)
 class LyapunovMap:
     """lambda_1 (1/s) on the grid ``x`` (columns, parameter ``x_name``) by ``y`` (rows,
-    ``y_name``): arrays of shape (len(y), len(x)); ``unbounded`` marks points whose
-    trajectory escaped to infinity (lambda_1 = 0 there, see :func:`lambda1_point`);
+    ``y_name``): arrays of shape (len(y), len(x)); ``period`` the Poincare period
+    (see :func:`map_point`), ``sum_rule_ok`` whether each spectrum passed the sum-rule
+    check; ``unbounded`` marks points whose
+    trajectory escaped to infinity (lambda_1 = 0 there, see :func:`map_point`);
     ``seconds`` wall time."""
 
     x_name: str
@@ -56,15 +78,22 @@ class LyapunovMap:
     stderr: np.ndarray
     chaotic: np.ndarray
     unbounded: np.ndarray
+    period: np.ndarray
+    sum_rule_ok: np.ndarray
     seconds: float
     t_transient: float
     t_total: float
 
-    def onsets(self) -> list:
-        """Per column: the smallest y at which the motion is chaotic, or None."""
+    def onsets(self, by: str = "lyapunov") -> list:
+        """Per column: the smallest y at which the motion is chaotic (``by`` =
+        "lyapunov": lambda_1 > 2 stderr) or aperiodic on the section (``by`` =
+        "section": the paper's non-closed orbit), or None."""
+        if by not in ("lyapunov", "section"):
+            raise ValueError(f"by={by!r}: must be 'lyapunov' or 'section'")
+        mask = self.chaotic if by == "lyapunov" else (self.period == 0)
         out = []
         for j in range(self.x.size):
-            rows = np.nonzero(self.chaotic[:, j])[0]
+            rows = np.nonzero(mask[:, j])[0]
             out.append(float(self.y[rows[0]]) if rows.size else None)
         return out
 
@@ -75,18 +104,20 @@ class LyapunovMap:
 
 
 def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: float, t_total: float,
-                 dt: float | None = None, backend: str = "local", client=None, n_workers: int | None = None,
-                 progress: bool = False) -> LyapunovMap:
+                 dt: float | None = None, n_points: int = 64, backend: str = "local", client=None,
+                 n_workers: int | None = None, progress: bool = False) -> LyapunovMap:
     """lambda_1 over the grid x by y (any :meth:`Params.replace` names, e.g.
-    ``theta_deg`` and ``mu_s``), through :func:`brakelib.sweep.sweep`. ``dt`` (s)
-    fixes the step for every point (default: each point's ``default_dt``)."""
+    ``theta_deg`` and ``mu_s``), with the Poincare period of each point, through
+    :func:`brakelib.sweep.sweep` (see :func:`map_point`). ``dt`` (s) fixes the step
+    for every point (default: each point's ``default_dt``)."""
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
-    func = partial(lambda1_point, base, t_transient, t_total, dt)
+    func = partial(map_point, base, t_transient, t_total, dt, n_points)
     res = sweep(func, {y_name: y, x_name: x}, backend=backend, client=client, n_workers=n_workers,
                 progress=progress)
-    arr = np.array(res.results, dtype=object).reshape(y.size, x.size, 4)
+    arr = np.array(res.results, dtype=object).reshape(y.size, x.size, 6)
     return LyapunovMap(x_name=x_name, x=x, y_name=y_name, y=y, lambda1=arr[..., 0].astype(float),
                        stderr=arr[..., 1].astype(float), chaotic=arr[..., 2].astype(bool),
-                       unbounded=arr[..., 3].astype(bool),
+                       unbounded=arr[..., 3].astype(bool), period=arr[..., 4].astype(int),
+                       sum_rule_ok=arr[..., 5].astype(bool),
                        seconds=time.perf_counter() - t0, t_transient=t_transient, t_total=t_total)

@@ -1,0 +1,65 @@
+"""brakelib.maps: grid order, agreement with direct calls, onsets, unbounded points."""
+import numpy as np
+import pytest
+
+from brakelib import maps, presets
+from brakelib.bifurcation import estimate_period
+from brakelib.lyapunov import lyapunov_spectrum
+from brakelib.poincare import poincare_section
+
+T_TR, T_TOT = 0.01, 0.01  # s: short real-brake horizons (~30 squeal periods each)
+
+
+@pytest.fixture(scope="module")
+def small_map():
+    base = presets.real().with_damping(0.1)
+    return base, maps.lyapunov_map(base, "p", [5.0, 10.0], "mu_s", [0.3, 0.8], t_transient=T_TR, t_total=T_TOT,
+                                   n_points=16, n_workers=1)
+
+
+def test_grid_layout_and_direct_agreement(small_map):
+    base, m = small_map
+    assert m.lambda1.shape == (2, 2) and m.period.shape == (2, 2)
+    # row i = mu_s[i], column j = p[j]: recompute one cell by direct calls
+    prm = base.replace(mu_s=0.8, p=5.0)
+    sec = poincare_section(prm, "y_b", None, 0, t_transient=T_TR, n_points=16)
+    spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=T_TOT, y0=sec.final_state)
+    assert m.lambda1[1, 0] == spec.exponents[0]
+    assert m.stderr[1, 0] == spec.stderr[0]
+    assert m.period[1, 0] == estimate_period(sec.points, sec.index, K=8)
+
+
+def test_parallel_map_is_identical(small_map):
+    base, m = small_map
+    m2 = maps.lyapunov_map(base, "p", [5.0, 10.0], "mu_s", [0.3, 0.8], t_transient=T_TR, t_total=T_TOT,
+                           n_points=16, n_workers=2)
+    assert np.array_equal(m.lambda1, m2.lambda1) and np.array_equal(m.period, m2.period)
+
+
+def test_onsets_follow_masks():
+    m = maps.LyapunovMap(x_name="x", x=np.array([1.0, 2.0]), y_name="y", y=np.array([0.1, 0.2, 0.3]),
+                         lambda1=np.zeros((3, 2)), stderr=np.zeros((3, 2)),
+                         chaotic=np.array([[False, False], [False, True], [True, True]]),
+                         unbounded=np.zeros((3, 2), bool), period=np.array([[1, 0], [0, 2], [0, 0]]),
+                         sum_rule_ok=np.ones((3, 2), bool), seconds=0.0, t_transient=0.0, t_total=0.0)
+    assert m.onsets() == [0.3, 0.2]
+    assert m.onsets("section") == [0.2, 0.1]
+    assert m.resolution == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="by="):
+        m.onsets("eyeball")
+
+
+def test_divergence_is_reported_not_raised(monkeypatch):
+    def diverge(*a, **k):
+        raise RuntimeError("lyapunov_spectrum(x): diverged after 10 steps")
+
+    monkeypatch.setattr(maps, "lyapunov_spectrum", diverge)
+    out = maps.map_point(presets.real(), T_TR, T_TOT, None, 16)
+    assert out[3] is True and out[2] is False and out[4] == -1
+
+    def other(*a, **k):
+        raise RuntimeError("something else")
+
+    monkeypatch.setattr(maps, "lyapunov_spectrum", other)
+    with pytest.raises(RuntimeError, match="something else"):
+        maps.map_point(presets.real(), T_TR, T_TOT, None, 16)
