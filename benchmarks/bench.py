@@ -25,7 +25,11 @@ from brakelib import lyapunov as L  # noqa: E402
 from brakelib import model, presets  # noqa: E402
 from brakelib.sweep import sweep  # noqa: E402
 
-CFLAGS = ["-O3", "-march=native"]
+# -ffp-contract=off: gcc's default fuses a*b+c into FMA instructions, LLVM (numba
+# without fastmath) does not; with it off the C loop does the same arithmetic as
+# numba and the final states agree bit for bit. The FMA build is timed for reference.
+CFLAGS = ["-O3", "-march=native", "-ffp-contract=off"]
+CFLAGS_FMA = ["-O3", "-march=native"]
 
 
 @njit(cache=True)
@@ -50,25 +54,55 @@ def numba_ns_per_step(p, nsteps):
     return best
 
 
-def c_ns_per_step(p, nsteps):
+def c_ns_per_step(p, nsteps, flags=CFLAGS, name="lyap"):
+    """Best of 3 C runs: (ns per step, final state after nsteps from the same start)."""
     build = HERE / "build"
     build.mkdir(exist_ok=True)
-    exe = build / "lyap"
-    subprocess.run(["gcc", *CFLAGS, "-o", str(exe), str(HERE / "lyap.c"), "-lm"], check=True)
+    exe = build / name
+    subprocess.run(["gcc", *flags, "-o", str(exe), str(HERE / "lyap.c"), "-lm"], check=True)
     args = [repr(float(x)) for x in model.pack(p)] + [repr(float(x)) for x in model.initial_state(p)]
     best = math.inf
     for _ in range(3):
         out = subprocess.run([str(exe), "4", str(nsteps), "1e-4", *args], check=True, capture_output=True, text=True)
-        best = min(best, float(out.stdout.split()[0]))
-    return best
+        v = out.stdout.split()
+        best = min(best, float(v[0]))
+    return best, np.array([float(x) for x in v[1:]])
 
 
-def solve_ivp_spectrum_time(p, t_span, y0):
-    """Wall time of the same tangent system (state + 4x4 Q, Gram-Schmidt every
-    0.01 s) with solve_ivp DOP853 rtol 1e-8 atol 1e-10 over t_span seconds."""
-    from scipy.integrate import solve_ivp
-
+def numba_final_state(p, nsteps):
     prm = model.pack(p)
+    z = np.zeros(20)
+    z[:4] = model.initial_state(p)
+    z[4::5] = 1.0
+    ws, J = I.new_workspace(4, 4)
+    I.init_workspace(model.rhs, model.jac, 4, 4, z, prm, ws, J)
+    _loop(z, prm, 1e-4, nsteps, ws, J)
+    return z[:4].copy()
+
+
+# ---------------------------------------------------------------- solve_ivp comparisons
+# solve_ivp gets one of two right-hand sides:
+#   "python": a Python closure that calls the numba-compiled model.rhs / model.jac
+#             from Python and assembles dz/dt with numpy (concatenate, J @ Q);
+#   "numba":  a numba-compiled f(t, z, p) returning a new array (brakelib's own
+#             deriv inside), called from Python through a lambda; the best case
+#             for solve_ivp, whose per-call cost is then its own Python overhead.
+@njit(cache=True)
+def _ivp_tangent(t, z, p):
+    out = np.empty(20)
+    J = np.empty((4, 4))
+    I.deriv(model.rhs, model.jac, 4, 4, z, p, out, J)
+    return out
+
+
+@njit(cache=True)
+def _ivp_state(t, y, p):
+    out = np.empty(4)
+    model.rhs(y, p, out)
+    return out
+
+
+def _ivp_tangent_python(prm):
     out = np.empty(4)
     J = np.empty((4, 4))
 
@@ -77,17 +111,135 @@ def solve_ivp_spectrum_time(p, t_span, y0):
         model.jac(z[:4], prm, J)
         return np.concatenate([out, (J @ z[4:].reshape(4, 4)).ravel()])
 
-    z = np.concatenate([y0, np.eye(4).ravel()])  # on the attractor (after the transient)
+    return f
+
+
+def solve_ivp_spectrum(p, y0, window, seg, kind, method="DOP853", rtol=1e-8, atol=1e-10):
+    """Finite-time spectrum over ``window`` s from y0 (Q = I) with solve_ivp: QR every
+    ``seg`` s (seg must resolve the fastest contraction, |lambda_4| ~ 830 1/s: e^(-830
+    seg) must stay well above rounding, so seg ~ 0.01 s; a 1 s segment loses lambda_3,4).
+    Returns (exponents, wall s, accepted steps, nfev)."""
+    from scipy.integrate import solve_ivp
+
+    prm = model.pack(p)
+    f = _ivp_tangent_python(prm) if kind == "python" else (lambda t, z: _ivp_tangent(t, z, prm))
+    f(0.0, np.concatenate([y0, np.eye(4).ravel()]))
+    z = np.concatenate([y0, np.eye(4).ravel()])
+    nseg = int(round(window / seg))
+    logs = np.zeros(4)
+    steps = nfev = 0
     t0 = time.perf_counter()
-    seg = 0.01 * round(1 / 0.01)  # 1 s segments, QR between
+    for _ in range(nseg):
+        sol = solve_ivp(f, (0.0, seg), z, method=method, rtol=rtol, atol=atol)
+        steps += sol.t.size - 1
+        nfev += sol.nfev
+        z = sol.y[:, -1].copy()
+        q, r = np.linalg.qr(z[4:].reshape(4, 4))
+        logs += np.log(np.abs(np.diag(r)))
+        z[4:] = (q * np.sign(np.diag(r))).ravel()
+    return logs / (nseg * seg), time.perf_counter() - t0, steps, nfev
+
+
+@njit(cache=True)
+def _dopri_tangent(z, p, t_end, h0, rtol, atol, ws, J, logs):
+    """Tangent system with brakelib's adaptive DOPRI5 (error on the state only),
+    modified Gram-Schmidt after every accepted step. Returns accepted steps."""
+    I.init_workspace(model.rhs, model.jac, 4, 4, z, p, ws, J)
     t = 0.0
-    while t < t_span:
-        sol = solve_ivp(f, (0, seg), z, method="DOP853", rtol=1e-8, atol=1e-10)
-        z = sol.y[:, -1]
-        q, _ = np.linalg.qr(z[4:].reshape(4, 4))
-        z[4:] = q.ravel()
-        t += seg
-    return time.perf_counter() - t0
+    h = h0
+    steps = 0
+    while t < t_end:
+        if t + h > t_end:
+            h = t_end - t
+        ht, hn = I.advance(model.rhs, model.jac, 4, 4, z, p, h, I.DOPRI5, rtol, atol, 1e-14, ws, J)
+        if ht < 0:
+            return -1
+        t += ht
+        h = hn
+        steps += 1
+        L.gram_schmidt(z, 4, 4, logs)
+        I.init_workspace(model.rhs, model.jac, 4, 4, z, p, ws, J)  # tangent part changed
+    return steps
+
+
+def dopri_spectrum(p, y0, window, rtol=1e-8, atol=1e-10):
+    prm = model.pack(p)
+    ws, J = I.new_workspace(4, 4)
+
+    def run():
+        z = np.concatenate([y0, np.eye(4).ravel()])
+        logs = np.zeros(4)
+        steps = _dopri_tangent(z, prm, window, 1e-4, rtol, atol, ws, J, logs)
+        return logs / window, steps
+
+    run()
+    t = time.perf_counter()
+    lam, steps = run()
+    return lam, time.perf_counter() - t, steps
+
+
+def rk4_spectrum(p, y0, window, dt):
+    L.lyapunov_spectrum(p, t_transient=0.0, t_total=window, dt=dt, y0=y0, n_blocks=4)
+    t = time.perf_counter()
+    r = L.lyapunov_spectrum(p, t_transient=0.0, t_total=window, dt=dt, y0=y0, n_blocks=4)
+    return r.exponents, time.perf_counter() - t, r.steps
+
+
+def spectrum_accuracy(p, y0, window):
+    """Finite-time spectrum over one window from the same state by every method,
+    against RK4 at dt/8 (checked against dt/4: RK4 error ~ dt^4)."""
+    n = int(round(window / model.default_dt(p)))
+    dt = window / n
+    rows = {}
+    ref8, _, _ = rk4_spectrum(p, y0, window, dt / 8)
+    ref4, _, _ = rk4_spectrum(p, y0, window, dt / 4)
+    rows["ref"] = ref8
+    rows["ref_check"] = float(np.max(np.abs(ref4 - ref8)))
+    rows["rk4"] = rk4_spectrum(p, y0, window, dt)
+    rows["dopri5"] = dopri_spectrum(p, y0, window)
+    rows["ivp_python"] = solve_ivp_spectrum(p, y0, window, 0.01, "python")
+    rows["ivp_numba"] = solve_ivp_spectrum(p, y0, window, 0.01, "numba")
+    return rows
+
+
+def trajectory_accuracy(p, t_end, n_out=1001):
+    """A plain trajectory (state only) over t_end from the default initial state;
+    errors of the sampled y_a against our DOPRI5 at rtol 1e-13 (checked against RK4
+    at dt/4). All adaptive runs at rtol 1e-8, atol 1e-10."""
+    from scipy.integrate import solve_ivp
+
+    t_out = np.linspace(0.0, t_end, n_out)
+    prm = model.pack(p)
+    y0 = model.initial_state(p)
+    model.simulate(p, 1.0, method="dopri5")
+    model.simulate(p, 1.0)
+
+    def timed(fn):
+        t = time.perf_counter()
+        r = fn()
+        return r, time.perf_counter() - t
+
+    ref = model.simulate(p, t_end, method="dopri5", rtol=1e-13, atol=1e-16, t_out=t_out)
+    chk = model.simulate(p, t_end, dt=model.default_dt(p) / 4, t_out=t_out)
+    scale = np.abs(ref.y[:, 0] - ref.y[:, 0].mean()).max()
+
+    def err(Y):
+        return float(np.abs(Y[:, 0] - ref.y[:, 0]).max() / scale)
+
+    rows = {"ref_check": err(chk.y), "ref_steps": ref.steps}
+    r, w = timed(lambda: model.simulate(p, t_end, t_out=t_out))
+    rows["ours RK4 (default dt)"] = (w, r.steps, 4 * r.steps, err(r.y))
+    r, w = timed(lambda: model.simulate(p, t_end, method="dopri5", rtol=1e-8, atol=1e-10, t_out=t_out))
+    rows["ours DOPRI5"] = (w, r.steps, 6 * r.steps, err(r.y))  # FSAL: 6 new evaluations per try
+    r, w = timed(lambda: model.simulate(p, t_end, method="dopri5", rtol=1e-11, atol=1e-13, t_out=t_out))
+    rows["ours DOPRI5 rtol 1e-11"] = (w, r.steps, 6 * r.steps, err(r.y))
+    f = lambda t, y: _ivp_state(t, y, prm)  # noqa: E731
+    f(0.0, y0)
+    for meth, rt, at in (("RK45", 1e-8, 1e-10), ("DOP853", 1e-8, 1e-10), ("DOP853", 1e-11, 1e-13)):
+        (s, w) = timed(lambda: solve_ivp(f, (0.0, t_end), y0, method=meth, rtol=rt, atol=at, dense_output=True))
+        rows[f"solve_ivp {meth}" + (f" rtol {rt:g}" if rt != 1e-8 else "")] = (w, s.t.size - 1, s.nfev,
+                                                                                  err(s.sol(t_out).T))
+    return rows
 
 
 def one_spectrum(mu_s, t_total):
@@ -98,21 +250,39 @@ def one_spectrum(mu_s, t_total):
 def main(quick=False):
     p = presets.fundamental("text").replace(mu_s=0.85)
     period = model.natural_period(p)
-    rows = {}
+    rows = {"quick": quick}
     nsteps = 200_000 if quick else 2_000_000
-    rows["numba_ns_step"] = numba_ns_per_step(p, nsteps)
-    rows["c_ns_step"] = c_ns_per_step(p, nsteps)
+    # per-step timings, interleaved and repeated (shared machine: min over repeats)
+    nb, cc, cf = [], [], []
+    for _ in range(3):
+        nb.append(numba_ns_per_step(p, nsteps))
+        c, zc = c_ns_per_step(p, nsteps)
+        cc.append(c)
+        cf.append(c_ns_per_step(p, nsteps, CFLAGS_FMA, "lyap_fma")[0])
+    rows["numba_ns_step"], rows["c_ns_step"], rows["c_fma_ns_step"] = min(nb), min(cc), min(cf)
+    rows["c_identical"] = bool(np.array_equal(zc, numba_final_state(p, nsteps)))
     # (a) one spectrum, 1000 squeal periods after a 300 s transient
     L.lyapunov_spectrum(p, t_transient=0.0, t_total=1.0)
     t = time.perf_counter()
     r = L.lyapunov_spectrum(p, t_transient=300.0, t_total=1000 * period)
     rows["spectrum_s"] = time.perf_counter() - t
     rows["spectrum"] = r.exponents
-    # (b) solve_ivp, short horizon, linearly extrapolated to 300 s + 1000 periods
-    span = 5.0 if quick else 20.0
-    tv = solve_ivp_spectrum_time(p, span, r.final_state)
-    rows["ivp_s_extrap"] = tv / span * (300.0 + 1000 * period)
-    rows["ivp_span"] = span
+    rows["spectrum_steps"] = r.steps
+    rows["spectrum_ns_step"] = rows["spectrum_s"] / r.steps * 1e9
+    # (b) solve_ivp on the same tangent system: finite-time spectrum over one window
+    window = 2.0 if quick else 10.0
+    acc = spectrum_accuracy(p, r.final_state, window)
+    rows["acc"] = acc
+    rows["window"] = window
+    span = 300.0 + 1000 * period
+    rows["span"] = span
+    rows["ivp_s_extrap"] = acc["ivp_python"][1] / window * span
+    rows["ivp_numba_s_extrap"] = acc["ivp_numba"][1] / window * span
+    # (c) plain trajectory, 1000 periods, periodic regime (mu_s = 0.75: lambda_1 ~ 0;
+    # in the chaotic regime any error grows by e^(lambda_1 t) ~ e^200 over 1000 periods)
+    pt = presets.fundamental("text").replace(mu_s=0.75)
+    rows["traj"] = trajectory_accuracy(pt, (100 if quick else 1000) * model.natural_period(pt))
+    rows["traj_periods"] = 100 if quick else 1000
     # (d) 64 short spectra serial vs 2 workers
     grid = list(np.linspace(0.75, 0.88, 64))
     fn = functools.partial(one_spectrum, t_total=20.0 if quick else 60.0)
@@ -135,30 +305,120 @@ def main(quick=False):
     return rows
 
 
+def _fmt(v):
+    return np.array2string(np.asarray(v), precision=4, max_line_width=200)
+
+
 def write(r, quick):
     try:
         cpu = next(l.split(":", 1)[1].strip() for l in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines() if l.startswith("Model name"))
     except Exception:  # noqa: BLE001
         cpu = platform.processor()
+    import scipy
+
     gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    ratio = r["numba_ns_step"] / r["c_ns_step"]
+    speed = r["ivp_s_extrap"] / r["spectrum_s"]
+    par = r["serial_s"] / r["parallel_s"]
+    met = lambda ok: "met" if ok else "**not met**"  # noqa: E731
+    a = r["acc"]
+    ref = a["ref"]
+
+    def err(lam):
+        d = np.abs(np.sort(lam)[::-1] - ref)
+        return f"{d[0]:.1e} / {d[-1]:.1e}"
+
     lines = [
         "# Lyapunov kernel benchmarks", "",
-        f"Machine: {cpu}, {os.cpu_count()} logical CPUs (shared; other jobs may run), Python {platform.python_version()}, "
-        f"numba {__import__('numba').__version__}, {gcc}, C flags `{' '.join(CFLAGS)}`."
-        + (" Quick mode (shorter loops)." if quick else ""), "",
-        "Fundamental model, theta_A = 'text' candidate, mu_s = 0.85, 20-dim tangent system (4 states + 4x4 Q), RK4.", "",
-        "| quantity | value | target |", "|---|---|---|",
-        f"| numba ns / RK4 tangent step | {r['numba_ns_step']:.0f} | |",
-        f"| C ns / step | {r['c_ns_step']:.0f} | |",
-        f"| numba / C | {r['numba_ns_step'] / r['c_ns_step']:.2f} | <= 1.3 |",
-        f"| one spectrum, 300 s transient + 1000 periods (1482 s), s | {r['spectrum_s']:.1f} | |",
-        f"| solve_ivp DOP853 (rtol 1e-8, atol 1e-10), same span, s (extrapolated linearly from {r['ivp_span']:g} s) | {r['ivp_s_extrap']:.0f} | |",
-        f"| speed-up vs solve_ivp | {r['ivp_s_extrap'] / r['spectrum_s']:.0f}x | >= 100x |",
-        f"| 64 short spectra serial, s | {r['serial_s']:.1f} | |",
-        f"| 64 short spectra, 2 workers, s | {r['parallel_s']:.1f} | |",
-        f"| parallel speed-up | {r['serial_s'] / r['parallel_s']:.2f}x (identical: {r['identical']}) | >= 1.8x |",
-        f"| fresh process, warm cache: import + first spectrum, s | {r['start_s']:.2f} (inside: {r['start_inner_s']:.2f}) | < 1.5 |",
-        "", f"Spectrum (1/s): {np.array2string(np.asarray(r['spectrum']), precision=4)}", "",
+        f"Machine: {cpu}, {os.cpu_count()} logical CPUs (KVM guest, shared: other jobs may run, so every timing is "
+        f"the minimum over repeats), Python {platform.python_version()}, numba {__import__('numba').__version__}, "
+        f"scipy {scipy.__version__}, {gcc}, C flags `{' '.join(CFLAGS)}`; numba compiles for the host CPU "
+        "(the equivalent of -march=native), no fastmath."
+        + (" **Quick mode (shorter loops and windows).**" if quick else ""), "",
+        "Fundamental model, theta_A = 'text' candidate, mu_s = 0.85, 20-dim tangent system (4 states + 4x4 Q), "
+        f"RK4 at the default step dt = {model.default_dt(presets.fundamental('text').replace(mu_s=0.85)):.4g} s "
+        "(the stick-zone stability limit).", "",
+        "## Targets", "",
+        "| target | value | status |", "|---|---|---|",
+        f"| numba / C per RK4 tangent step <= 1.3 | {ratio:.2f} ({r['numba_ns_step']:.0f} / {r['c_ns_step']:.0f} ns) "
+        f"| {met(ratio <= 1.3)} |",
+        f"| speed-up vs solve_ivp >= 100x (one spectrum, 300 s + 1000 periods) | {speed:.1f}x | {met(speed >= 100)} |",
+        f"| parallel speed-up (64 spectra, 2 workers) >= 1.8x | {par:.2f}x (identical: {r['identical']}) "
+        f"| {met(par >= 1.8 and r['identical'])} |",
+        f"| fresh process, warm cache: import + first spectrum < 1.5 s | {r['start_s']:.2f} s (inside: "
+        f"{r['start_inner_s']:.2f} s) | {met(r['start_s'] < 1.5)} |", "",
+        "## Kernel", "",
+        "| quantity | value |", "|---|---|",
+        f"| numba ns / RK4 tangent step (integrate.advance loop) | {r['numba_ns_step']:.0f} |",
+        f"| C ns / step, `{' '.join(CFLAGS)}` | {r['c_ns_step']:.0f} |",
+        f"| C ns / step, `{' '.join(CFLAGS_FMA)}` (gcc fuses FMAs: different rounding) | {r['c_fma_ns_step']:.0f} |",
+        f"| numba and C final states bit-identical | {r['c_identical']} |",
+        f"| one spectrum, 300 s transient + 1000 periods ({1000 * model.natural_period(presets.fundamental('text')):.0f} s), s "
+        f"| {r['spectrum_s']:.2f} ({r['spectrum_steps']} steps, {r['spectrum_ns_step']:.0f} ns/step incl. Gram-Schmidt) |",
+        f"| 64 short spectra serial, s | {r['serial_s']:.1f} |",
+        f"| 64 short spectra, 2 workers, s | {r['parallel_s']:.1f} |", "",
+        f"Spectrum (1/s): {_fmt(r['spectrum'])}", "",
+        f"## solve_ivp, tangent system (finite-time spectrum over {r['window']:g} s from the attractor)", "",
+        "Same start state and Q = I for every method; error = |lambda_1 - ref| / |lambda_4 - ref| (1/s) against RK4 at "
+        f"dt/8 (RK4 dt/4 differs from it by {a['ref_check']:.1e}). solve_ivp renormalises (QR) every 0.01 s "
+        "(a restart per segment; it has no step callback); the previous benchmark used 1 s segments, over which "
+        "e^(-830 s^-1 x 1 s) underflows and lambda_3, lambda_4 are lost. Reference: " + _fmt(ref), "",
+        "| method | rhs given | wall s | accepted steps | f evals | error lambda_1 / lambda_4, 1/s | extrapolated to "
+        f"{r['span']:.0f} s |", "|---|---|---|---|---|---|---|",
+    ]
+    w = r["window"]
+    lam, t_, st = a["rk4"]
+    lines.append(f"| brakelib RK4, default dt | compiled, inlined | {t_:.3f} | {st} | {4 * st} | {err(lam)} | "
+                 f"{t_ / w * r['span']:.1f} s |")
+    lam, t_, st = a["dopri5"]
+    lines.append(f"| brakelib DOPRI5 rtol 1e-8 atol 1e-10 (error on the state), GS every step | compiled, inlined | "
+                 f"{t_:.4f} | {st} | ~{7 * st} | {err(lam)} | {t_ / w * r['span']:.2f} s |")
+    for k, label in (("ivp_python", "Python closure: numba rhs/jac called from Python + numpy concatenate, J @ Q"),
+                     ("ivp_numba", "numba-compiled f(t, z) (brakelib deriv) called from Python")):
+        lam, t_, st, nf = a[k]
+        lines.append(f"| solve_ivp DOP853 rtol 1e-8 atol 1e-10 (error on all 20 components) | {label} | {t_:.2f} | "
+                     f"{st} | {nf} | {err(lam)} | {t_ / w * r['span']:.0f} s |")
+    tr = r["traj"]
+    lines += [
+        "",
+        f"## solve_ivp, plain trajectory ({r['traj_periods']} periods, mu_s = 0.75, periodic: lambda_1 ~ 0)", "",
+        "State only, 1001 samples, from the default initial state. Error = max over samples of |y_a - y_a,ref| / "
+        "amplitude, reference = brakelib DOPRI5 at rtol 1e-13, atol 1e-16 "
+        f"({tr['ref_steps']} steps; RK4 at dt/4 agrees with it to {tr['ref_check']:.1e}). solve_ivp gets the "
+        "numba-compiled rhs called from Python; adaptive runs at rtol 1e-8, atol 1e-10 unless marked (1e-11: atol 1e-13).", "",
+        "| method | wall s | accepted steps | f evals | error | wall s x error |", "|---|---|---|---|---|---|",
+    ]
+    for k, v in tr.items():
+        if not isinstance(v, tuple):
+            continue
+        wall, st, nf, e = v
+        lines.append(f"| {k} | {wall:.3f} | {st} | {nf} | {e:.1e} | {wall * e:.1e} |")
+    rk = a["rk4"]
+    ivp = a["ivp_python"]
+    dp = a["dopri5"]
+    t_rk, t_dp = tr["ours RK4 (default dt)"], tr["ours DOPRI5"]
+    t45, t853 = tr["solve_ivp RK45"], tr["solve_ivp DOP853"]
+    lines += [
+        "", "## Notes", "",
+        f"- The numba kernel costs {r['numba_ns_step'] / 4:.0f} ns per tangent-system evaluation (4 per RK4 step); "
+        f"solve_ivp costs {ivp[1] / ivp[3] * 1e9:.0f} ns per evaluation with the Python closure and "
+        f"{a['ivp_numba'][1] / a['ivp_numba'][3] * 1e9:.0f} ns with the compiled rhs (its own per-step Python "
+        "overhead dominates), a factor ~50 per evaluation.",
+        f"- The >= 100x spectrum target is not reachable with the fixed-step RK4 kernel: DOP853 takes "
+        f"{rk[2] / max(ivp[2], 1):.0f}x fewer steps ({ivp[2]} vs {rk[2]} over {w:g} s; {ivp[3]} vs {4 * rk[2]} "
+        "evaluations) because the RK4 step is fixed at the stick-zone stability limit for the whole run while an "
+        "adaptive method shrinks the step only inside the stick band. Speed per unit accuracy: RK4 "
+        f"errors (lambda_1 / lambda_4) {err(rk[0])} 1/s in {rk[1]:.3f} s, DOP853 {err(ivp[0])} 1/s in "
+        f"{ivp[1]:.2f} s.",
+        f"- Like for like (same algorithm, same tolerance): brakelib's DOPRI5 on the tangent system takes "
+        f"{dp[2]} steps and {dp[1]:.4f} s against solve_ivp DOP853's {ivp[1]:.2f} s "
+        f"({ivp[1] / dp[1]:.0f}x), but errors {err(dp[0])} vs {err(ivp[0])} 1/s: our error norm is on the "
+        "state only, so the step is not limited by the stiff tangent contraction and lambda_4 is not resolved "
+        "(not usable for spectra as it stands). On the plain trajectory brakelib DOPRI5 vs solve_ivp "
+        f"RK45 (the same Dormand-Prince pair and controller): {t_dp[1]} vs {t45[1]} steps, "
+        f"{t45[0] / t_dp[0]:.0f}x faster; vs DOP853 {t853[0] / t_dp[0]:.0f}x; vs our own RK4 at the default step "
+        f"{t_rk[0] / t_dp[0]:.1f}x faster at {t_rk[3] / max(t_dp[3], 1e-300):.2g}x the error.",
+        "",
     ]
     (HERE / "RESULTS.md").write_text("\n".join(lines))
     print("\n".join(lines))

@@ -23,6 +23,19 @@ must hold ``dz/dt`` at ``z`` (call :func:`init_workspace`). On return ``ws[0]`` 
 the derivative at the new point, ``ws[8]`` the old state and ``ws[9]`` the old
 derivative, so callers can interpolate inside the step (:func:`hermite`) without
 extra right-hand-side evaluations (:func:`hermite_between`). Kernels never allocate.
+
+Performance. numba prunes reference-count operations on arrays *before* LLVM inlines
+calls, and it cannot prune them across a call to a compiled function that may raise.
+Every array argument or row view (``ws[0]``, ``z[:n]``) handed across such a call
+costs an atomic incref/decref pair, which on a 20-dim tangent step was half the run
+time. Hence :func:`deriv`, :func:`init_workspace`, :func:`rk4_step`,
+:func:`_dopri_try` and :func:`advance` are inlined into their callers at the numba-IR
+level (``inline="always"``); only the DOPRI5 branch of :func:`advance`
+(:func:`_dopri_step`) stays a separate function, to bound compile time. For the same
+reason a system's ``rhs``/``jac`` that divide should be compiled with
+``error_model="numpy"`` (under the default "python" model every float division may
+raise ZeroDivisionError); :mod:`brakelib.model` does so. Results are unchanged bit
+for bit (no fastmath, no reordering).
 """
 from __future__ import annotations
 
@@ -59,7 +72,7 @@ WS_ROWS = 10
 _CACHE_SYSTEM_ARGS = False
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def deriv(rhs, jac, n, m, z, p, out, J):
     """dz/dt for z = [y, Q]: out[:n] = f(y), out[n:] = J(y) Q (Q is n x m row-major)."""
     rhs(z[:n], p, out[:n])
@@ -73,7 +86,7 @@ def deriv(rhs, jac, n, m, z, p, out, J):
                 out[n + i * m + k] = s
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def init_workspace(rhs, jac, n, m, z, p, ws, J):
     """Fill ws[0] with dz/dt at z (required before the first :func:`advance`)."""
     deriv(rhs, jac, n, m, z, p, ws[0], J)
@@ -126,8 +139,10 @@ def dopri_dense(ws, i, h, s):
     return ws[8, i] + h * acc
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
-def _rk4(rhs, jac, n, m, z, p, h, ws, J):
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
+def rk4_step(rhs, jac, n, m, z, p, h, ws, J):
+    """One classical RK4 step of z in place (ws[0] holds dz/dt at z on entry and at
+    the new z on return; ws[8], ws[9] the old state and derivative)."""
     dim = z.shape[0]
     k1, k2, k3, k4, tmp = ws[0], ws[1], ws[2], ws[3], ws[4]
     for i in range(dim):
@@ -147,7 +162,10 @@ def _rk4(rhs, jac, n, m, z, p, h, ws, J):
     deriv(rhs, jac, n, m, z, p, ws[0], J)
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
+_rk4 = rk4_step  # former name
+
+
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
     """One Dormand-Prince trial step from z into ws[7]; returns the error norm."""
     dim = z.shape[0]
@@ -178,28 +196,36 @@ def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
     return math.sqrt(err / n)
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     """Advance z in place by one (accepted) step; returns (h_taken, h_next).
 
     ``method`` is RK4 (``h`` is the fixed step, returned twice) or DOPRI5 (``h`` is a
     first try; the step is shrunk until the error norm is <= 1). A DOPRI5 step that
     cannot be accepted above ``hmin`` returns h_taken = -1.
+
+    Inlined into the caller (numba IR inlining) together with the RK4 step: see
+    "Performance" in the module docstring. The DOPRI5 step is a separate function.
     """
     if method == RK4:
-        _rk4(rhs, jac, n, m, z, p, h, ws, J)
+        rk4_step(rhs, jac, n, m, z, p, h, ws, J)
         return h, h
+    return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
+
+
+@njit(cache=_CACHE_SYSTEM_ARGS)
+def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J):
+    """The DOPRI5 branch of :func:`advance` (trial steps until one is accepted)."""
     dim = z.shape[0]
     while True:
         err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol)
         if err <= 1.0:
             fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-0.2)))
-            old, fold, y5, k7 = ws[8], ws[9], ws[7], ws[6]
             for i in range(dim):
-                old[i] = z[i]
-                fold[i] = ws[0, i]
-                z[i] = y5[i]
-                ws[0, i] = k7[i]
+                ws[8, i] = z[i]
+                ws[9, i] = ws[0, i]
+                z[i] = ws[7, i]
+                ws[0, i] = ws[6, i]
             return h, h * fac
         h = h * max(0.2, 0.9 * err ** (-0.2))
         if h < hmin:

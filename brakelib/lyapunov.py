@@ -1,11 +1,11 @@
 """Lyapunov spectra (all n exponents) by the variational equations, section 2.3 / 3.
 
 Method (Benettin et al. 1980; Wolf et al. 1985, the paper's ref. [42]): integrate the
-state y and m = n tangent vectors Q, dQ/dt = J(y) Q, with the one integrator core
-:func:`brakelib.integrate.advance` (fixed-step RK4), and re-orthonormalise Q by
-modified Gram-Schmidt every ``renorm_every`` steps. The logarithms of the
-Gram-Schmidt norms (the diagonal of R in Q R), summed over time and divided by the
-elapsed time, converge to the exponents lambda_1 >= ... >= lambda_n.
+state y and m = n tangent vectors Q, dQ/dt = J(y) Q, with the one integrator core's
+RK4 step :func:`brakelib.integrate.rk4_step` (what :func:`~brakelib.integrate.advance`
+runs for RK4), and re-orthonormalise Q by modified Gram-Schmidt every ``renorm_every``
+steps. The logarithms of the Gram-Schmidt norms (the diagonal of R in Q R), summed over
+time and divided by the elapsed time, converge to the exponents lambda_1 >= ... >= lambda_n.
 
 Units. :attr:`LyapunovSpectrum.exponents` are natural-log rates, 1/s:
 d = d_0 e^(lambda t). Eq. (16) of the paper is written in base 2, d = d_0 2^(lambda t),

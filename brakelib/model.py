@@ -54,6 +54,9 @@ def pack(params: Params) -> np.ndarray:
     return p
 
 
+# error_model="numpy": the divisions (by V, m_a, m_b > 0, validated in Params) cannot
+# raise, which lets numba drop reference counting around the calls (see the
+# "Performance" note in brakelib.integrate); results are unchanged.
 @njit(cache=True, error_model="numpy")
 def rhs(y, p, out):
     """Eqs. (2)-(5) as a first-order system: out = dy/dt (SI units)."""
