@@ -6,8 +6,9 @@ greedily into clusters whose members agree with the cluster's first point to wit
 ``tol`` times the spread (max - min) of those points, per coordinate (plane
 coordinate excluded; the spread is floored at 1e-6 of the coordinate's magnitude). The period is the number of clusters if it is at most K / 2
 (every cluster then recurs at least twice), else the motion is aperiodic on this
-record (period 0). Labels: "periodic" (period >= 1), "no crossing" (fewer than 2
-points), and for aperiodic records "chaotic" when lambda_1 is computed and
+record (period 0), or, when that aperiodic record is still contracting, a transient
+(period -2). Labels: "periodic" (period >= 1), "no crossing" (fewer than 2
+points), "transient" (period -2), and for aperiodic records "chaotic" when lambda_1 is computed and
 :attr:`brakelib.lyapunov.LyapunovSpectrum.chaotic` holds, "quasi-periodic" when it
 is computed and does not hold, "aperiodic" when lambda_1 was not computed.
 """
@@ -43,7 +44,10 @@ def param_setter(name_or_callable) -> Callable:
 
 def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, tol: float = 1e-3) -> int:
     """Number of distinct section points among the last K (see module docstring);
-    0 when aperiodic on the record, -1 if fewer than 2 points."""
+    0 when aperiodic on the record, -1 if fewer than 2 points, -2 when the record is
+    aperiodic only because it is still contracting (the spread of its second half is
+    below half that of its first half: a transient, e.g. a decay onto the equilibrium,
+    which must not be read as chaos)."""
     pts = np.asarray(points, dtype=float)
     if pts.shape[0] < 2:
         return -1
@@ -62,7 +66,11 @@ def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, t
         else:
             reps.append(x)
     nc = len(reps)
-    return nc if nc <= q.shape[0] // 2 else 0
+    if nc <= q.shape[0] // 2:
+        return nc
+    h = q.shape[0] // 2
+    first, second = (np.ptp(part, axis=0) / scale for part in (q[:h], q[h:]))
+    return -2 if second.max() < 0.5 * first.max() else 0
 
 
 @dataclass(frozen=True)
@@ -118,7 +126,9 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
         r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state,
                               **(lyap_kwargs or {}))
         lam, err, chaotic = r.lambda1, float(r.stderr[0]), r.chaotic
-    if per < 0:
+    if per == -2:
+        label = "transient"
+    elif per < 0:
         label = "no crossing"
     elif per > 0:
         label = "periodic"

@@ -21,6 +21,7 @@ import numpy as np
 
 from .bifurcation import estimate_period
 from .lyapunov import lyapunov_spectrum
+from .model import equilibrium
 from .poincare import poincare_section
 from .presets import Params
 from .sweep import sweep
@@ -31,11 +32,18 @@ __all__ = ["map_point", "LyapunovMap", "lyapunov_map"]
 def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
               **values) -> tuple[float, float, bool, bool, int, bool]:
     """(lambda_1 in 1/s, its standard error, chaotic, unbounded, period, sum_rule_ok) at
-    ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) on
-    the preset's plane after ``t_transient`` s, then the spectrum over ``t_total`` s
-    continuing the same trajectory (:func:`brakelib.bifurcation.bifurcation_point`).
-    Period -1: the plane is not reached; 0: aperiodic (the paper's "non-closed limit
-    cycle", its criterion for the onset of chaos in section 3.3). ``sum_rule_ok`` is
+    ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) of
+    the plane y_b = static equilibrium y_b after ``t_transient`` s, then the spectrum
+    over ``t_total`` s continuing the same trajectory. The plane follows the
+    equilibrium because the paper's fixed planes (y_b = 0.6 fundamental, 0 real) lie
+    at the equilibrium of its nominal cases only: at 0.8% of the normal load the
+    fundamental model's equilibrium is at y_b ~ 0.005 m and y_b = 0.6 is never
+    reached. Period (:func:`brakelib.bifurcation.estimate_period`): -1 the plane is
+    not reached, -2 a transient (still contracting, or crossings that never repeat
+    while every Lyapunov exponent is negative, i.e. a slow decay onto the equilibrium:
+    a motion on a cycle, torus or strange attractor has a zero exponent), 0 aperiodic
+    (the paper's "non-closed limit cycle", its criterion for the onset of chaos in
+    section 3.3). ``sum_rule_ok`` is
     False where the spectrum's sum missed the mean Jacobian trace by more than 1% (the
     step under-resolves the fastest contraction; lambda_1 is much less affected), so a
     map reports such points instead of printing a warning for each.
@@ -50,7 +58,8 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
-            sec = poincare_section(prm, "y_b", None, 0, t_transient=t_transient, n_points=n_points, dt=dt)
+            sec = poincare_section(prm, "y_b", float(equilibrium(prm).y[1]), 0, t_transient=t_transient,
+                                   n_points=n_points, dt=dt)
             spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=t_total, dt=dt, y0=sec.final_state)
     except RuntimeError as e:
         if "diverged" not in str(e):
@@ -58,6 +67,8 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
         return 0.0, 0.0, False, True, -1, True
     sum_ok = not any("sum of exponents" in str(w.message) for w in caught)
     period = estimate_period(sec.points, sec.index, K=n_points // 2)
+    if period == 0 and spec.exponents[0] < 0:
+        period = -2  # no zero exponent: a decay onto the equilibrium, not a non-closed orbit
     return float(spec.exponents[0]), float(spec.stderr[0]), bool(spec.chaotic), False, int(period), sum_ok
 
 

@@ -170,10 +170,11 @@ def amplitude_comparison(mus, predicted, simulated):
     return fig
 
 
-def critical_friction(curves, labels, markers=None, xlabel: str = "theta_deg", title: str = ""):
+def critical_friction(curves, labels, markers=None, strict_markers=None, xlabel: str = "theta_deg", title: str = ""):
     """Figure 11: eq. (19) (solid) and eq. (21) (dashed) mu_crit along a parameter for
     each :class:`~brakelib.criteria.CriticalCurve`, with simulated chaos onsets as
-    markers: ``markers`` maps a label to (x values, onset mu_s values)."""
+    markers: ``markers`` maps a label to (x values, onset mu_s values) (open symbols),
+    ``strict_markers`` likewise (filled symbols, e.g. the lambda_1 > 0 onsets)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for i, (c, lab) in enumerate(zip(curves, labels)):
         s, n = c.arrays()
@@ -182,7 +183,10 @@ def critical_friction(curves, labels, markers=None, xlabel: str = "theta_deg", t
             ax.plot(c.values, n, "--", color=f"C{i}", label=f"{lab}: negative sliding, eq. (21)")
     for i, (lab, (x, y)) in enumerate((markers or {}).items()):
         y = np.array([np.nan if v is None else v for v in y], dtype=float)
-        ax.plot(x, y, ["s", "o", "D"][i % 3], mfc="none", color=f"C{i}", ms=7, label=f"{lab}: simulated onset")
+        ax.plot(x, y, ["s", "o", "D"][i % 3], mfc="none", color=f"C{i}", ms=8, label=f"{lab}: aperiodic section")
+    for i, (lab, (x, y)) in enumerate((strict_markers or {}).items()):
+        y = np.array([np.nan if v is None else v for v in y], dtype=float)
+        ax.plot(x, y, ["s", "o", "D"][i % 3], color=f"C{i}", ms=4, label=rf"{lab}: $\lambda_1 > 0$")
     ax.set_xlabel(label(xlabel))
     ax.set_ylabel(r"critical static friction $\mu_{crit}$ (–)")
     ax.set_title(title)

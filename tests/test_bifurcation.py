@@ -15,6 +15,12 @@ def test_estimate_period_synthetic():
     assert estimate_period(rng.normal(size=(100, 4)), K=64) == 0
     assert estimate_period(np.zeros((1, 4))) == -1
     assert estimate_period(np.tile([[1.0, 2.0]], (10, 1))) == 1
+    # a decaying spiral's crossings never repeat, but it is a transient, not chaos
+    k = np.arange(100)
+    spiral = np.column_stack([0.97**k * np.cos(k), 0.97**k * np.sin(k), 0.97**k])
+    assert estimate_period(spiral, K=64) == -2
+    # stationary noise of the same size stays aperiodic
+    assert estimate_period(np.column_stack([np.cos(k), np.sin(k), np.cos(2.1 * k)]), K=64) == 0
 
 
 def test_param_setter():
