@@ -27,7 +27,8 @@ PAPER: dict[str, tuple[object, str, str]] = {
     "chaos_onset_fundamental": (0.82, "onset of chaos in mu_s", "sec. 3.1, Fig. 6a"),
     "window_fundamental": (0.883, "periodic window in mu_s (~12 points)", "sec. 3.1"),
     "window_period_fundamental": (12, "points in the periodic window at mu_s = 0.883", "sec. 3.1"),
-    "lyapunov_fundamental": ([0.142, 0.0, -0.167, -454.0], "Lyapunov spectrum at mu_s = 0.85", "sec. 3.1"),
+    "lyapunov_fundamental": ([0.142, 0.0, -0.167], "Lyapunov exponents 1-3 at mu_s = 0.85 (1/s)", "sec. 3.1"),
+    "lyapunov4_fundamental": (-454.0, "fourth Lyapunov exponent at mu_s = 0.85 (1/s)", "sec. 3.1"),
     "dimension_fundamental": (2.85, "Lyapunov dimension at mu_s = 0.85", "sec. 3.1"),
     # Section 3.2, real brake
     "period_nominal_real": (2, "Poincare period at nominal damping", "sec. 3.2, Fig. 10b"),

@@ -49,6 +49,14 @@ def _rel(paper: Any, ours: Any) -> float | None:
     return (o - p) / abs(p)
 
 
+def _pct(r: float | None) -> str:
+    """Signed percentage with one decimal, "0.0%" rather than "-0.0%"."""
+    if r is None:
+        return "—"
+    s = f"{100 * r:+.1f}"
+    return "0.0%" if float(s) == 0 else s + "%"
+
+
 @dataclass(frozen=True)
 class Claim:
     """One quantitative claim of the paper beside ours.
@@ -85,7 +93,7 @@ class Claim:
         r = self.rel_diff
         return {
             "claim": self.description, "where": self.where, "paper": fmt(self.paper, self.digits),
-            "ours": fmt(self.ours, self.digits), "difference": "—" if r is None else f"{100 * r:+.1f}%",
+            "ours": fmt(self.ours, self.digits), "difference": _pct(r),
             "status": self.status, "note": self.note,
         }
 
