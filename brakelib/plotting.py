@@ -113,14 +113,16 @@ def time_histories(sims, titles: Sequence[str]):
     return fig
 
 
-def phase_portraits(sims, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 2):
-    """Figure 5 / 9: phase portraits (default y_a against its velocity)."""
-    n = len(sims)
+def _state_panels(items, titles: Sequence[str], x: str, y: str, ncols: int, panel: tuple[float, float], draw):
+    """A grid of panels, one per item, with state coordinate ``x`` against ``y``;
+    ``draw(ax, item, ix, iy)`` plots one item."""
+    n = len(items)
+    ncols = max(1, min(ncols, n))
     nrows = (n + ncols - 1) // ncols
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.3 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(panel[0] * ncols, panel[1] * nrows), squeeze=False)
     ix, iy = STATE_NAMES.index(x), STATE_NAMES.index(y)
-    for ax, sim, title in zip(axes.flat, sims, titles):
-        ax.plot(sim.y[:, ix], sim.y[:, iy], lw=0.5, color="C0")
+    for ax, item, title in zip(axes.flat, items, titles):
+        draw(ax, item, ix, iy)
         ax.set_xlabel(label(x))
         ax.set_ylabel(label(y))
         ax.set_title(title)
@@ -128,6 +130,12 @@ def phase_portraits(sims, titles: Sequence[str], x: str = "y_a", y: str = "v_a",
         ax.set_visible(False)
     fig.tight_layout()
     return fig
+
+
+def phase_portraits(sims, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 2):
+    """Figure 5 / 9: phase portraits (default y_a against its velocity)."""
+    return _state_panels(sims, titles, x, y, ncols, (4.2, 3.3),
+                         lambda ax, sim, i, j: ax.plot(sim.y[:, i], sim.y[:, j], lw=0.5, color="C0"))
 
 
 def eigen_loci(scan, title: str = ""):
@@ -217,20 +225,8 @@ def suppression_html(table) -> str:
 
 def poincare_maps(sections, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 3):
     """Figure 6b-d / 10b-d: Poincare section points (default y_a against its velocity)."""
-    n = len(sections)
-    ncols = min(ncols, n)
-    nrows = (n + ncols - 1) // ncols
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.2 * nrows), squeeze=False)
-    ix, iy = STATE_NAMES.index(x), STATE_NAMES.index(y)
-    for ax, sec, title in zip(axes.flat, sections, titles):
-        ax.plot(sec.points[:, ix], sec.points[:, iy], ".", ms=2.5, color="C0")
-        ax.set_xlabel(label(x))
-        ax.set_ylabel(label(y))
-        ax.set_title(title)
-    for ax in list(axes.flat)[n:]:
-        ax.set_visible(False)
-    fig.tight_layout()
-    return fig
+    return _state_panels(sections, titles, x, y, ncols, (3.6, 3.2),
+                         lambda ax, sec, i, j: ax.plot(sec.points[:, i], sec.points[:, j], ".", ms=2.5, color="C0"))
 
 
 def bifurcation(diagram, coord: str = "y_a", xlabel: str = "mu_s", title: str = ""):
