@@ -33,10 +33,15 @@ def assigned_names(source: str) -> list[str]:
 
 def check_parameters(history: Sequence[str]) -> list[str]:
     """Raise ``ValueError`` if papermill injected a name the parameters cell does not
-    define. ``history`` is IPython's input list ``In``. Returns the injected names."""
+    define. ``history`` is IPython's input list ``In``. Returns the injected names.
+
+    Runners that execute cells without recording history (nbval does) leave nothing
+    to compare, and inject no parameters either: then this checks nothing and
+    returns an empty list.
+    """
     own = [s for s in history if s.lstrip().startswith(OWN_HEADER)]
     if not own:
-        raise ValueError(f"no parameters cell (a cell starting with {OWN_HEADER!r}) has run")
+        return []
     declared = assigned_names(own[-1])
     injected = [s for s in history
                 if s.lstrip().startswith(PAPERMILL_HEADER) and not s.lstrip().startswith(OWN_HEADER)]

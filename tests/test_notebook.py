@@ -20,6 +20,7 @@ def test_typo_fails_naming_it_and_the_valid_names():
         check_parameters([OWN, "# Parameters\nmu_ss = 0.9\n"])
 
 
-def test_missing_parameters_cell():
-    with pytest.raises(ValueError, match="no parameters cell"):
-        check_parameters(["print(1)"])
+def test_no_history_checks_nothing():
+    # nbval runs cells without storing history; papermill, which injects, stores it
+    assert check_parameters([]) == []
+    assert check_parameters(["print(1)"]) == []
