@@ -16,6 +16,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from functools import partial
+from typing import Sequence
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from .poincare import poincare_section
 from .presets import Params
 from .sweep import sweep
 
-__all__ = ["map_point", "LyapunovMap", "lyapunov_map"]
+__all__ = ["map_point", "LyapunovMap", "lyapunov_map", "prediction_errors", "largest_error"]
 
 
 def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
@@ -132,3 +133,19 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
                        unbounded=arr[..., 3].astype(bool), period=arr[..., 4].astype(int),
                        sum_rule_ok=arr[..., 5].astype(bool),
                        seconds=time.perf_counter() - t0, t_transient=t_transient, t_total=t_total)
+
+
+def prediction_errors(curve, onsets: Sequence, criterion: str) -> list:
+    """(mu_crit - onset) / onset at each point of a :class:`~brakelib.criteria.CriticalCurve`
+    for ``criterion`` "stiffness" (eq. 19) or "negative-sliding" (eq. 21); None where
+    either is missing. Negative: the criterion is conservative (predicts chaos early)."""
+    if criterion not in ("stiffness", "negative-sliding"):
+        raise ValueError(f"criterion={criterion!r}: must be 'stiffness' or 'negative-sliding'")
+    pred = curve.stiffness if criterion == "stiffness" else curve.negative_sliding
+    return [None if (p is None or o is None) else (p - o) / o for p, o in zip(pred, onsets)]
+
+
+def largest_error(errors: Sequence) -> tuple[float | None, int]:
+    """(max |error| over the points that have one, how many have one)."""
+    e = [abs(x) for x in errors if x is not None]
+    return (max(e) if e else None), len(e)

@@ -106,8 +106,9 @@ class ClaimTable:
     claims: list[Claim] = field(default_factory=list)
 
     def add(self, key: str, ours: Any, tol: float = 0.05, note: str = "", match: bool | None = None,
-            paper: Any = None, description: str | None = None, digits: int = 3) -> Claim:
-        """Add the claim ``key`` of :data:`brakelib.paper.PAPER` with our value ``ours``.
+            paper: Any = None, description: str | None = None, digits: int = 3) -> None:
+        """Add the claim ``key`` of :data:`brakelib.paper.PAPER` with our value ``ours``
+        (replacing an earlier claim with that key).
 
         ``tol`` is the relative tolerance for "reproduced"; ``match`` overrides the
         comparison for qualitative claims.
@@ -116,7 +117,6 @@ class ClaimTable:
         c = Claim(key=key, description=description or desc, paper=pv if paper is None else paper, ours=ours,
                   where=where, tol=tol, note=note, match=match, digits=digits)
         self.claims = [x for x in self.claims if x.key != key] + [c]
-        return c
 
     def counts(self) -> dict[str, int]:
         out = {"reproduced": 0, "differs": 0}

@@ -63,3 +63,17 @@ def test_divergence_is_reported_not_raised(monkeypatch):
     monkeypatch.setattr(maps, "lyapunov_spectrum", other)
     with pytest.raises(RuntimeError, match="something else"):
         maps.map_point(presets.real(), T_TR, T_TOT, None, 16)
+
+
+def test_prediction_errors():
+    from brakelib.criteria import CriticalCurve
+
+    c = CriticalCurve(param="p", values=np.array([1.0, 2.0, 3.0]), stiffness=[0.5, None, 0.6],
+                      negative_sliding=[0.55, 0.6, None])
+    assert maps.prediction_errors(c, [0.5, 0.8, None], "stiffness") == [0.0, None, None]
+    e = maps.prediction_errors(c, [0.5, 0.8, 0.6], "negative-sliding")
+    assert e[0] == pytest.approx(0.1) and e[1] == pytest.approx(-0.25) and e[2] is None
+    assert maps.largest_error(e) == (pytest.approx(0.25), 2)
+    assert maps.largest_error([None]) == (None, 0)
+    with pytest.raises(ValueError, match="criterion"):
+        maps.prediction_errors(c, [0.5, 0.8, 0.6], "negative")
