@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from .poincare import poincare_section, plane_index
+from .poincare import default_plane_value, plane_index, poincare_section
 
 __all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
            "param_setter", "SWEEP_PARAMS"]
@@ -169,7 +169,7 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
                                n_points=n_points, dt=dt, y0=y0 if continuation else None, K=K, tol=tol,
                                lyapunov=lyapunov, lyap_t_total=lyap_t_total)
         if pv is None:
-            pv = {"fundamental": 0.6, "real": 0.0}.get(prm.name.rstrip("*"), float("nan"))
+            pv = default_plane_value(prm)
         if continuation:
             y0 = bp.final_state
         pts.append(bp.points)

@@ -162,7 +162,6 @@ def rk4_step(rhs, jac, n, m, z, p, h, ws, J):
     deriv(rhs, jac, n, m, z, p, ws[0], J)
 
 
-_rk4 = rk4_step  # former name
 
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")

@@ -26,7 +26,7 @@ from numba import njit
 
 from . import integrate as _int
 from .friction import dmu_kernel, mu_kernel
-from .presets import Params
+from .presets import Params, preset_default
 
 _self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attributes
 
@@ -196,9 +196,14 @@ def linearise(params: Params, mu_value: float | None = None) -> Linearisation:
     slope = math.cos(params.theta) ** 2 * eq.contact_force * dmu_dzeta(eq.zeta0, params) / params.V
     C = Cs + np.diag([slope, 0.0])
     K = _stiffness(params, m)
+    return Linearisation(M=M, C=C, C_structural=Cs, K=K, A=first_order_matrix(M, C, K), mu=m,
+                         friction_slope_damping=slope)
+
+
+def first_order_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """The 4 x 4 matrix A of dz/dt = A z, z = [y, y'], for M y'' + C y' + K y = 0."""
     Minv = np.linalg.inv(M)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -Minv @ C]])
-    return Linearisation(M=M, C=C, C_structural=Cs, K=K, A=A, mu=m, friction_slope_damping=slope)
+    return np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -Minv @ C]])
 
 
 def initial_state(params: Params, v_a0: float | None = None) -> np.ndarray:
@@ -206,7 +211,8 @@ def initial_state(params: Params, v_a0: float | None = None) -> np.ndarray:
     initial sprag mode velocity (0.01 m/s fundamental, 0.001 m/s real brake),
     chosen from the preset name, else 1% of V."""
     if v_a0 is None:
-        v_a0 = {"fundamental": 0.01, "real": 0.001}.get(params.name.rstrip("*"), 0.01 * params.V)
+        v_a0 = preset_default(params, "v_a0")
+        v_a0 = 0.01 * params.V if v_a0 is None else v_a0
     y = equilibrium(params).y.copy()
     y[2] += v_a0
     return y

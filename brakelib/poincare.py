@@ -185,6 +185,17 @@ def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direct
                            steps=int(steps), final_state=y.copy())
 
 
+def default_plane_value(params) -> float:
+    """The paper's plane y_b for a preset (0.6 m fundamental, 0 real brake), from
+    :data:`brakelib.presets.PRESET_DEFAULTS`; raises for a custom parameter set."""
+    from .presets import preset_default
+
+    value = preset_default(params, "plane_y_b")
+    if value is None:
+        raise ValueError("value is required for a custom parameter set")
+    return value
+
+
 def poincare_section(params, plane="y_b", value: float | None = None, direction: int = 1, *,
                      t_transient: float = 300.0, n_points: int | None = 200, t_total: float | None = None,
                      dt: float | None = None, method: str = "rk4", y0=None, rtol: float = 1e-9,
@@ -205,9 +216,7 @@ def poincare_section(params, plane="y_b", value: float | None = None, direction:
     if value is None:
         if name != "y_b":
             raise ValueError(f"value is required for plane {name!r}")
-        value = {"fundamental": 0.6, "real": 0.0}.get(params.name.rstrip("*"))
-        if value is None:
-            raise ValueError("value is required for a custom parameter set")
+        value = default_plane_value(params)
     dt = model.default_dt(params) if dt is None else float(dt)
     y = model.initial_state(params) if y0 is None else np.array(y0, dtype=float)
     if t_total is None and n_points is not None:

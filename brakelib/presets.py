@@ -365,6 +365,19 @@ def real(**changes: Any) -> Params:
 
 PRESETS = {"fundamental": fundamental, "real": real}
 
+#: Per-preset settings that are not model parameters: Table 1's initial sprag mode
+#: velocity (m/s) and the paper's Poincare plane y_b (m; section 3.1: 0.6, 3.2: 0).
+PRESET_DEFAULTS: dict[str, dict[str, float]] = {
+    "fundamental": {"v_a0": 0.01, "plane_y_b": 0.6},
+    "real": {"v_a0": 0.001, "plane_y_b": 0.0},
+}
+
+
+def preset_default(params: Params, key: str) -> float | None:
+    """The :data:`PRESET_DEFAULTS` entry ``key`` for the preset ``params`` was derived
+    from (its name, ignoring the ``*`` that marks a changed copy); None otherwise."""
+    return PRESET_DEFAULTS.get(params.name.rstrip("*"), {}).get(key)
+
 
 def preset(name: str, **changes: Any) -> Params:
     """A preset by name (``"fundamental"`` or ``"real"``), with optional changes."""

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .friction import k_mu1, k_mu2, zeta_c
-from .model import linearise
+from .model import first_order_matrix, linearise
 from .presets import Params
 
 __all__ = ["spragging_factor", "discriminant", "modal_analysis", "ModalAnalysis", "effective_damping",
@@ -158,9 +158,7 @@ def full_eigenvalues(params: Params, mu: float | None = None, friction_slope: bo
     """
     mu = params.mu_s if mu is None else float(mu)
     lin = linearise(params, mu_value=mu)
-    C = lin.C if friction_slope else lin.C_structural
-    Minv = np.linalg.inv(lin.M)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ lin.K, -Minv @ C]])
+    A = lin.A if friction_slope else first_order_matrix(lin.M, lin.C_structural, lin.K)
     ev = np.linalg.eigvals(A)
     return ev[np.argsort(-ev.real, kind="stable")]
 
