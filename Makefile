@@ -22,7 +22,7 @@ CHROMIUM  := /usr/bin/chromium
 export PATH                := $(BIN):$(PATH)
 # numba does not invalidate a cached kernel when a module it calls changes, so the
 # cache is keyed on a hash of the library sources: an edit starts a fresh cache.
-SRC_HASH := $(shell cat brakelib/*.py brakelib/cli/*.py 2>/dev/null | sha1sum | cut -c1-12)
+SRC_HASH := $(shell cat brakelib/*.py brakelib/*/*.py 2>/dev/null | sha1sum | cut -c1-12)
 export NUMBA_CACHE_DIR     := $(CACHE)/numba/$(SRC_HASH)
 export MPLCONFIGDIR        := $(CACHE)/mpl
 export JUPYTER_CONFIG_DIR  := $(CACHE)/jupyter/config

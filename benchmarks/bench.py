@@ -23,7 +23,7 @@ sys.path.insert(0, str(HERE.parent))
 from brakelib import integrate as I  # noqa: E402
 from brakelib import lyapunov as L  # noqa: E402
 from brakelib import model, presets  # noqa: E402
-from brakelib.sweep import sweep  # noqa: E402
+from brakelib.dynamics.sweep import sweep  # noqa: E402
 
 # -ffp-contract=off: gcc's default fuses a*b+c into FMA instructions, LLVM (numba
 # without fastmath) does not; with it off the C loop does the same arithmetic as

@@ -1,13 +1,52 @@
 """brakelib: the two-mode brake squeal model of Meehan, "Prediction and suppression of
 chaotic instability in brake squeal", as a small, tested, numba-backed library.
 
-Modules follow the paper's concepts: :mod:`presets` (Table 1), :mod:`friction`
-(eqs. 5, 9, 10, 22), :mod:`model` (eqs. 1-4), :mod:`stability` (eqs. 6-14),
-:mod:`limit_cycle` (eqs. 15, 20), :mod:`criteria` (eqs. 18-21), :mod:`integrate`
-(the integrator core), :mod:`lyapunov`, :mod:`poincare`, :mod:`bifurcation`,
-:mod:`onset`, :mod:`sweep` and :mod:`suppression`.
-"""
-from .presets import Params, fundamental, real, preset
+The package is grouped so the design shows:
 
-__version__ = "0.1.0"
-__all__ = ["Params", "fundamental", "real", "preset", "__version__"]
+- :mod:`brakelib.model`: the paper's physics (parameters, presets, friction law,
+  equations of motion, stability, limit cycle, chaos criteria; eqs. 1-22);
+- :mod:`brakelib.dynamics`: tools for any compiled system (integrator core, Lyapunov
+  spectra, Poincare sections, bifurcation diagrams, onsets, sweeps, maps);
+- :mod:`brakelib.design`: design tools (suppression, Table 2);
+- :mod:`brakelib.book`: the book's bookkeeping (paper numbers, claims, plot style);
+- :mod:`brakelib.cli`: the ``brakelib`` command line.
+
+Short paths stay available: ``brakelib.fundamental()``, ``brakelib.Params`` and the
+modules by their concept, e.g. ``from brakelib import criteria, lyapunov``.
+"""
+from __future__ import annotations
+
+import importlib
+
+from brakelib.model.params import Params
+from brakelib.model.presets import fundamental, preset, real
+
+__version__ = "0.2.0"
+
+#: Short module names a reader uses, and where each lives.
+SHORT_PATHS = {
+    "params": "brakelib.model.params", "presets": "brakelib.model.presets", "friction": "brakelib.model.friction",
+    "equations": "brakelib.model.equations", "stability": "brakelib.model.stability",
+    "limit_cycle": "brakelib.model.limit_cycle", "criteria": "brakelib.model.criteria",
+    "integrate": "brakelib.dynamics.integrate", "lyapunov": "brakelib.dynamics.lyapunov",
+    "poincare": "brakelib.dynamics.poincare", "bifurcation": "brakelib.dynamics.bifurcation",
+    "onset": "brakelib.dynamics.onset", "sweep": "brakelib.dynamics.sweep", "maps": "brakelib.dynamics.maps",
+    "systems": "brakelib.dynamics.systems", "suppression": "brakelib.design.suppression",
+    "paper": "brakelib.book.paper", "report": "brakelib.book.report", "plotting": "brakelib.book.plotting",
+    "notebook": "brakelib.book.notebook",
+}
+
+__all__ = ["Params", "fundamental", "real", "preset", "__version__", *SHORT_PATHS]
+
+
+def __getattr__(name: str):
+    """``brakelib.<concept>`` imports the module on first use (PEP 562)."""
+    if name in SHORT_PATHS:
+        module = importlib.import_module(SHORT_PATHS[name])
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'brakelib' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(SHORT_PATHS))

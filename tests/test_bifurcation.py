@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from brakelib import presets
-from brakelib.bifurcation import bifurcation_diagram, bifurcation_point, estimate_period, param_setter
-from brakelib.onset import chaos_onset
+from brakelib.dynamics.bifurcation import bifurcation_diagram, bifurcation_point, estimate_period, param_setter
+from brakelib.dynamics.onset import chaos_onset
 
 
 def test_estimate_period_synthetic():
@@ -33,7 +33,7 @@ def test_param_setter():
 def test_real_brake_nominal_is_periodic():
     # model.default_dt is too coarse for the real brake's load-dependent stick rate:
     # the section points then jitter by 1e-3; at default_dt / 8 they agree to < 1e-10
-    from brakelib.model import default_dt
+    from brakelib.model.equations import default_dt
 
     p = presets.real()
     bp = bifurcation_point(p, 1.0, plane="y_b", plane_value=0.0, direction=1, t_transient=0.05,
@@ -42,7 +42,7 @@ def test_real_brake_nominal_is_periodic():
 
 
 def test_diagram_continuation():
-    from brakelib.model import default_dt
+    from brakelib.model.equations import default_dt
 
     d = bifurcation_diagram(presets.real(), "damping", [1.0, 0.98], plane_value=0.0, t_transient=0.04, n_points=40,
                             K=32, continuation=True, t_transient_continued=0.04, dt=default_dt(presets.real()) / 8)

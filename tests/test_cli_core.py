@@ -12,8 +12,8 @@ import pytest
 
 from brakelib import presets
 from brakelib.cli import main
-from brakelib.criteria import criteria_summary
-from brakelib.presets import FIELDS
+from brakelib.model.criteria import criteria_summary
+from brakelib.model.presets import FIELDS
 
 CRITERIA_KEYS = {"zeta_c", "k_mu1", "k_mu2", "Delta", "coupling", "c_si", "c_eff", "mu_crit_stiffness",
                  "mu_crit_negative_sliding", "params"}

@@ -16,7 +16,7 @@ from brakelib import criteria as cr
 from brakelib import limit_cycle as lc
 from brakelib import presets
 from brakelib import stability as st
-from brakelib.friction import k_mu1, k_mu2, zeta_c
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 
 PRESETS = ["fundamental", "real"]
 

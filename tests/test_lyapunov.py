@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from brakelib.systems import LORENZ_P, diag_jac, diag_rhs, lorenz_jac, lorenz_rhs, osc_jac, osc_rhs
+from brakelib.dynamics.systems import LORENZ_P, diag_jac, diag_rhs, lorenz_jac, lorenz_rhs, osc_jac, osc_rhs
 from brakelib import lyapunov as L
 from brakelib import presets
 
@@ -64,7 +64,7 @@ def test_running_and_blocks(lorenz):
 
 
 def test_brake_sum_rule_and_zero_exponent():
-    from brakelib.model import default_dt
+    from brakelib.model.equations import default_dt
 
     p = presets.real()
     r = L.lyapunov_spectrum(p, t_transient=0.02, t_total=0.03)  # default_dt: T / 1600

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from brakelib import maps, presets
-from brakelib.bifurcation import estimate_period
-from brakelib.lyapunov import lyapunov_spectrum
-from brakelib.poincare import poincare_section
+from brakelib.dynamics.bifurcation import estimate_period
+from brakelib.dynamics.lyapunov import lyapunov_spectrum
+from brakelib.dynamics.poincare import poincare_section
 
 T_TR, T_TOT = 0.01, 0.01  # s: short real-brake horizons (~30 squeal periods each)
 
@@ -66,7 +66,7 @@ def test_divergence_is_reported_not_raised(monkeypatch):
 
 
 def test_prediction_errors():
-    from brakelib.criteria import CriticalCurve
+    from brakelib.model.criteria import CriticalCurve
 
     c = CriticalCurve(param="p", values=np.array([1.0, 2.0, 3.0]), stiffness=[0.5, None, 0.6],
                       negative_sliding=[0.55, 0.6, None])

@@ -17,7 +17,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from brakelib import model, presets
-from brakelib.friction import dmu_dzeta, zeta_c
+from brakelib.model.friction import dmu_dzeta, zeta_c
 
 EPS = np.finfo(float).eps
 PRESETS = ["fundamental", "real"]

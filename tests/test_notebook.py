@@ -1,7 +1,7 @@
 """brakelib.notebook: papermill parameters are checked against the parameters cell."""
 import pytest
 
-from brakelib.notebook import assigned_names, check_parameters
+from brakelib.book.notebook import assigned_names, check_parameters
 
 OWN = "# Parameters of this page (papermill: -p NAME VALUE)\nmu_s = 0.85\nt_total, dt = 10.0, None\nx: int = 3\n"
 

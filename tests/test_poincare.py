@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from brakelib.systems import LORENZ_P, lorenz_jac, lorenz_rhs, osc_jac, osc_rhs
+from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs, osc_jac, osc_rhs
 from brakelib import poincare as P
 from brakelib import presets
 

@@ -13,7 +13,7 @@ import pytest
 from scipy.special import lambertw
 
 from brakelib import presets
-from brakelib.presets import FIELDS, Params, PressureModel
+from brakelib.model.presets import FIELDS, Params, PressureModel
 
 # Table 1, typed from the paper.  theta_A of the fundamental model is left out:
 # the paper prints 0, the preset uses the 'kmu2' candidate (tested below).

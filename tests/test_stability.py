@@ -14,7 +14,7 @@ import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from brakelib import presets, stability as st
-from brakelib.friction import k_mu1, k_mu2, zeta_c
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 
 EPS = np.finfo(float).eps
 PRESETS = ["fundamental", "real"]
@@ -222,7 +222,7 @@ def test_full_eigenvalues_sorted_and_friction_slope_option():
     ev = st.full_eigenvalues(p)
     assert np.all(np.diff(ev.real) <= 0)
     # with the friction-slope damping at the equilibrium added to C_11
-    from brakelib.model import linearise
+    from brakelib.model.equations import linearise
 
     lin = linearise(p, mu_value=p.mu_s)
     M, C, K = MCK(p, p.mu_s)

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from brakelib.cli import main
-from brakelib.criteria import mu_crit_negative_sliding
-from brakelib.friction import k_mu2, zeta_c
-from brakelib.presets import real
-from brakelib.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_negative_sliding_with,
+from brakelib.model.criteria import mu_crit_negative_sliding
+from brakelib.model.friction import k_mu2, zeta_c
+from brakelib.model.presets import real
+from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_negative_sliding_with,
                                   mu_crit_of, required_change, smallest_combined_change, suppression_table)
 
 NS = "negative-sliding"

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from brakelib import presets
-from brakelib.lyapunov import lyapunov_spectrum
-from brakelib.sweep import save_csv, save_npz, sweep
+from brakelib.dynamics.lyapunov import lyapunov_spectrum
+from brakelib.dynamics.sweep import save_csv, save_npz, sweep
 
 FUNC = functools.partial(lyapunov_spectrum, t_transient=0.005, t_total=0.005)
 

@@ -13,7 +13,7 @@ import sys
 import tomllib
 from typing import Any, Callable, Sequence
 
-from ..presets import FIELDS, PRESETS, Params, preset
+from brakelib.model.presets import FIELDS, PRESETS, Params, preset
 
 __all__ = ["main", "add_param_options", "params_from_args", "emit"]
 
@@ -125,7 +125,7 @@ def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> No
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .. import __version__
+    from brakelib import __version__
     from . import core
 
     parser = argparse.ArgumentParser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model.")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..presets import FIELDS
+from brakelib.model.presets import FIELDS
 from . import add_param_options, emit, params_from_args
 
 
@@ -23,7 +23,7 @@ def _params(args: argparse.Namespace) -> None:
 
 
 def _criteria(args: argparse.Namespace) -> None:
-    from ..criteria import criteria_summary
+    from brakelib.model.criteria import criteria_summary
 
     prm = params_from_args(args)
     out = criteria_summary(prm)

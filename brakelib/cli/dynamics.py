@@ -27,7 +27,7 @@ def _run(fn, *a, **k):
 
 
 def _simulate(args):
-    from ..model import simulate
+    from brakelib.model.equations import simulate
 
     prm = params_from_args(args)
     _pos("t_end", args.t_end)
@@ -52,7 +52,7 @@ def _simulate(args):
 
 
 def _lyapunov(args):
-    from ..lyapunov import lyapunov_spectrum
+    from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
     prm = params_from_args(args)
     _pos("t_transient", args.t_transient, True)
@@ -76,7 +76,7 @@ def _lyapunov(args):
 
 
 def _poincare(args):
-    from ..poincare import poincare_section
+    from brakelib.dynamics.poincare import poincare_section
 
     prm = params_from_args(args)
     _pos("t_transient", args.t_transient, True)
@@ -85,7 +85,7 @@ def _poincare(args):
         raise UsageError(f"--n-points={args.n_points}: must be >= 1")
     sec = _run(poincare_section, prm, args.plane, args.value, args.direction, t_transient=args.t_transient,
                n_points=args.n_points, dt=args.dt)
-    from ..bifurcation import estimate_period
+    from brakelib.dynamics.bifurcation import estimate_period
 
     per = estimate_period(sec.points, sec.index)
     payload = {"plane": sec.plane, "value": sec.value, "direction": sec.direction, "times": sec.times.tolist(),
@@ -96,7 +96,7 @@ def _poincare(args):
 
 
 def _bifurcation(args):
-    from ..bifurcation import bifurcation_diagram
+    from brakelib.dynamics.bifurcation import bifurcation_diagram
 
     prm = params_from_args(args)
     lo, hi = args.range
@@ -122,7 +122,7 @@ def _bifurcation(args):
 
 
 def _onset(args):
-    from ..onset import chaos_onset
+    from brakelib.dynamics.onset import chaos_onset
 
     prm = params_from_args(args)
     lo, hi = args.range

@@ -19,7 +19,7 @@ def _positive_finite(option: str, text: str) -> float:
 
 
 def _suppress(args: argparse.Namespace) -> None:
-    from ..suppression import CRITERIA, TABLE2_PARAMETERS, smallest_combined_change, suppression_table
+    from brakelib.design.suppression import CRITERIA, TABLE2_PARAMETERS, smallest_combined_change, suppression_table
 
     if args.criterion not in CRITERIA:
         raise UsageError(f"--criterion {args.criterion!r}: must be one of {', '.join(CRITERIA)}")

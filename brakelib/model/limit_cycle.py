@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .friction import k_mu1, k_mu2, zeta_c
-from .presets import Params
-from .stability import modal_analysis
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
+from brakelib.model.presets import Params
+from brakelib.model.stability import modal_analysis
 
 __all__ = ["LimitCycle", "limit_cycle", "negative_sliding_phase", "phase_from_balance", "SimulatedAmplitude",
            "simulated_amplitude"]

@@ -14,7 +14,7 @@ from numba import njit
 from scipy.optimize import brentq
 from scipy.special import lambertw
 
-from .presets import Params
+from brakelib.model.params import Params
 
 __all__ = ["mu", "dmu_dzeta", "zeta_c", "zeta_c_exact", "k_mu1", "k_mu2", "bilinear", "BilinearLaw", "bilinear_law"]
 

@@ -20,7 +20,8 @@ from typing import Callable
 
 import numpy as np
 
-from .poincare import default_plane_value, plane_index, poincare_section
+from brakelib.dynamics.poincare import default_plane_value, poincare_section
+from brakelib.dynamics.system import as_system
 
 __all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
            "param_setter", "SWEEP_PARAMS"]
@@ -121,7 +122,7 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
     lam, err = math.nan, math.nan
     chaotic = None
     if lyapunov:
-        from .lyapunov import lyapunov_spectrum
+        from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
         r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state,
                               **(lyap_kwargs or {}))
@@ -151,7 +152,7 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
     :func:`bifurcation_point`."""
     setter = param_setter(param)
     name = param if isinstance(param, str) else getattr(param, "__name__", "param")
-    k, pname = plane_index(plane)
+    k, pname = as_system(base).plane_index(plane)
     values = np.asarray(values, dtype=float)
     pts, pers, labs, lams, errs = [], [], [], [], []
     y0 = None
@@ -169,7 +170,7 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
                                n_points=n_points, dt=dt, y0=y0 if continuation else None, K=K, tol=tol,
                                lyapunov=lyapunov, lyap_t_total=lyap_t_total)
         if pv is None:
-            pv = default_plane_value(prm)
+            pv = default_plane_value(prm, pname)
         if continuation:
             y0 = bp.final_state
         pts.append(bp.points)

@@ -20,12 +20,12 @@ from typing import Sequence
 
 import numpy as np
 
-from .bifurcation import estimate_period
-from .lyapunov import lyapunov_spectrum
-from .model import equilibrium
-from .poincare import poincare_section
-from .presets import Params
-from .sweep import sweep
+from brakelib.dynamics.bifurcation import estimate_period
+from brakelib.dynamics.lyapunov import lyapunov_spectrum
+from brakelib.model.equations import equilibrium
+from brakelib.dynamics.poincare import poincare_section
+from brakelib.model.presets import Params
+from brakelib.dynamics.sweep import sweep
 
 __all__ = ["map_point", "LyapunovMap", "lyapunov_map", "prediction_errors", "largest_error"]
 

@@ -14,8 +14,8 @@ import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import friction
-from .presets import Params
+from brakelib.model import friction
+from brakelib.model.presets import Params
 
 STYLE = {
     "figure.figsize": (7.0, 4.2),
@@ -205,7 +205,7 @@ def critical_friction(curves, labels, markers=None, strict_markers=None, xlabel:
 
 def suppression_html(table) -> str:
     """Table 2 as HTML: our decrease/increase beside the paper's."""
-    from .paper import PAPER_TABLE2
+    from brakelib.book.paper import PAPER_TABLE2
 
     def pct(v, digits=1):
         return "not possible" if v is None else f"{v:+.{digits}f}%"

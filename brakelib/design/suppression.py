@@ -39,16 +39,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 from scipy.optimize import brentq, minimize
 
-from . import criteria as _criteria
-from .friction import k_mu2 as _k_mu2
-from .friction import zeta_c as _zeta_c
-from .paper import PAPER_TABLE2
-from .presets import Params
+from brakelib.model import criteria as _criteria
+from brakelib.model.friction import k_mu2 as _k_mu2
+from brakelib.model.friction import zeta_c as _zeta_c
+from brakelib.book.paper import PAPER_TABLE2
+from brakelib.model.presets import Params
 
 __all__ = [
     "TABLE2_PARAMETERS",

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from . import integrate as _int
-from .friction import dmu_kernel, mu_kernel
-from .presets import Params, preset_default
+from brakelib.dynamics import integrate as _int
+from brakelib.model.friction import dmu_kernel, mu_kernel
+from brakelib.model.presets import Params, preset_default
 
 _self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attributes
 
@@ -119,7 +119,7 @@ def contact_force(params: Params, y_a, y_b) -> np.ndarray:
 
 def friction_coefficient(params: Params, v_a) -> np.ndarray:
     """mu(zeta(t)) of eq. (5) along a velocity history."""
-    from .friction import mu
+    from brakelib.model.friction import mu
 
     return mu(sliding_ratio(params, v_a), params)
 
@@ -141,7 +141,7 @@ def equilibrium(params: Params) -> Equilibrium:
     At rest zeta = sin(theta_A) and mu = mu_0 is constant, so eqs. (3)-(4) are linear
     in (y_a, y_b). Raises if the static stiffness matrix is singular.
     """
-    from .friction import mu
+    from brakelib.model.friction import mu
 
     z0 = math.sin(params.theta_A)
     mu0 = mu(z0, params)
@@ -187,7 +187,7 @@ def linearise(params: Params, mu_value: float | None = None) -> Linearisation:
     ``mu_value`` replaces mu_0 = mu(sin theta_A) in the stiffness (the paper's
     closed forms use mu_s there); the friction-slope damping uses mu'(zeta_0).
     """
-    from .friction import dmu_dzeta
+    from brakelib.model.friction import dmu_dzeta
 
     eq = equilibrium(params)
     m = eq.mu0 if mu_value is None else float(mu_value)
@@ -344,3 +344,22 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
         method=method, dt=dt, params=params, min_contact_force=float(fc[sel].min()),
         tensile_fraction=float(np.mean(fc[sel] < 0)), negative_sliding_fraction=float(np.mean(zeta[sel] < 0)),
     )
+
+
+#: Names of the state coordinates, in order (Poincare planes are named by them).
+STATE_NAMES = ("y_a", "y_b", "v_a", "v_b")
+
+
+def brake_system(params: Params):
+    """Eqs. (1)-(5) for ``params`` as a :class:`brakelib.dynamics.system.System`:
+    the compiled rhs/jac, the packed parameters, Table 1's start state
+    (:func:`initial_state`), the default RK4 step (:func:`default_dt`), the sprag
+    period as time scale (s), the blow-up limit, the paper's plane y_b for a preset
+    and the static equilibrium."""
+    from brakelib.dynamics.system import System
+
+    plane = preset_default(params, "plane_y_b")
+    return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
+                  time_scale=natural_period(params), limit=blowup_limit(params), state_names=STATE_NAMES,
+                  plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
+                  label=f"{params.name}, mu_s={params.mu_s}")

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
-from .paper import PAPER
+from brakelib.book.paper import PAPER
 
 __all__ = ["Claim", "ClaimTable", "fmt"]
 

@@ -26,10 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .friction import k_mu1, k_mu2, zeta_c
-from .limit_cycle import negative_sliding_phase
-from .presets import Params
-from .stability import discriminant, modal_analysis
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
+from brakelib.model.limit_cycle import negative_sliding_phase
+from brakelib.model.presets import Params
+from brakelib.model.stability import discriminant, modal_analysis
 
 __all__ = ["Criterion", "mu_crit_stiffness", "mu_crit_stiffness_numeric", "mu_crit_negative_sliding",
            "negative_sliding_balance", "criteria_summary", "critical_curve", "CriticalCurve"]
@@ -155,7 +155,7 @@ def mu_crit_negative_sliding(params: Params, hold_k_mu2: bool = False, mu_max: f
 def criteria_summary(params: Params) -> dict:
     """All quantities printed by ``brakelib criteria``: zeta_c, k_mu1, k_mu2, Delta at
     mu_s, the coupling type, c_si and c_eff (N s/m), and both mu_crit."""
-    from .stability import effective_damping
+    from brakelib.model.stability import effective_damping
 
     ma = modal_analysis(params)
     s = mu_crit_stiffness(params)

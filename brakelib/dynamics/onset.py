@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bifurcation import param_setter
-from .lyapunov import lyapunov_spectrum
+from brakelib.dynamics.bifurcation import param_setter
+from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
 __all__ = ["Onset", "chaos_onset"]
 

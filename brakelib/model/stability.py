@@ -40,9 +40,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .friction import k_mu1, k_mu2, zeta_c
-from .model import first_order_matrix, linearise
-from .presets import Params
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
+from brakelib.model.equations import first_order_matrix, linearise
+from brakelib.model.presets import Params
 
 __all__ = ["spragging_factor", "discriminant", "modal_analysis", "ModalAnalysis", "effective_damping",
            "EffectiveDamping", "full_eigenvalues", "hopf_mu", "eigen_scan", "EigenScan"]

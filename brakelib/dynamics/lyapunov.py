@@ -50,8 +50,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import integrate as _int
-from . import model as _model
+from brakelib.dynamics import integrate as _int
+from brakelib.dynamics import kernels as _kernels
+from brakelib.dynamics.system import as_system
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_spectrum_system", "lyapunov_kernel",
            "kaplan_yorke", "gram_schmidt"]
@@ -168,16 +169,6 @@ def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_eve
     return _int.OK, steps
 
 
-@njit(cache=True)
-def _brake_lyapunov_kernel(z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks, limit, ws, J,
-                           block_sums_out, block_times_out, running_out, running_t_out, logs, trace_out):
-    """:func:`lyapunov_kernel` for the brake model, with rhs/jac as globals so that
-    numba's disk cache hits in a fresh process."""
-    return lyapunov_kernel(_model.rhs, _model.jac, 4, z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks,
-                           limit, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs,
-                           trace_out)
-
-
 def kaplan_yorke(exponents) -> float:
     """Kaplan-Yorke (Lyapunov) dimension j + S_j / |lambda_(j+1)| with j the largest
     index whose partial sum S_j >= 0 (exponents sorted descending). 0 if lambda_1 < 0,
@@ -289,12 +280,9 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     running_t = np.zeros(n_running)
     logs = np.zeros(n)
     trace = np.zeros(1)
-    if rhs is _model.rhs and jac is _model.jac and n == _model.NSTATE:
-        status, steps = _brake_lyapunov_kernel(z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit), ws, J,
-                                               block_sums, block_times, running, running_t, logs, trace)
-    else:
-        status, steps = lyapunov_kernel(rhs, jac, n, z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit),
-                                        ws, J, block_sums, block_times, running, running_t, logs, trace)
+    kern = _kernels.kernel("lyapunov", lyapunov_kernel, rhs, jac, n)
+    status, steps = kern(z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit), ws, J, block_sums,
+                         block_times, running, running_t, logs, trace)
     if status != _int.OK:
         raise RuntimeError(f"lyapunov_spectrum({label}): diverged after {steps} steps "
                            f"(t = {steps * dt:.6g}, dt = {dt:.3g}): {_int.STATUS_MESSAGES[_int.DIVERGED]}")
@@ -328,23 +316,23 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     )
 
 
-def lyapunov_spectrum(params, t_transient: float = 300.0, t_total: float = 1500.0, dt: float | None = None, *,
+def lyapunov_spectrum(system, t_transient: float = 300.0, t_total: float = 1500.0, dt: float | None = None, *,
                       renorm_every: int = 10, n_blocks: int = 20, y0=None, n_running: int = 200,
                       rel_tol: float = 1e-4) -> LyapunovSpectrum:
-    """Lyapunov spectrum of the brake model, eqs. (1)-(5), for :class:`Params` ``params``.
+    """Lyapunov spectrum of ``system`` (a :class:`~brakelib.dynamics.system.System` or
+    a :class:`brakelib.Params`, i.e. the brake model of eqs. (1)-(5)).
 
-    ``t_transient`` s discarded from ``y0`` (default :func:`brakelib.model.initial_state`),
-    then ``t_total`` s measured (1000 squeal periods of the fundamental model is
-    ~1480 s). ``dt`` defaults to :func:`brakelib.model.default_dt` (RK4, fixed).
-    Exponents in 1/s (see the module docstring for units and the chaos test).
+    ``t_transient`` discarded from ``y0`` (default: the system's start state, for the
+    brake :func:`brakelib.model.initial_state`), then ``t_total`` measured (s for the
+    brake; 1000 squeal periods of the fundamental model is ~1480 s). ``dt`` defaults
+    to the system's step (for the brake :func:`brakelib.model.default_dt`; RK4,
+    fixed). Exponents in 1/s (see the module docstring for units and the chaos test).
     """
-    from . import model
-
-    dt = model.default_dt(params) if dt is None else float(dt)
-    y = model.initial_state(params) if y0 is None else np.array(y0, dtype=float)
-    if y.shape != (model.NSTATE,):
-        raise ValueError(f"y0={y0!r}: must be 4 numbers (y_a, y_b, v_a, v_b)")
-    return lyapunov_spectrum_system(model.rhs, model.jac, y, model.pack(params), t_transient=t_transient,
-                                    t_total=t_total, dt=dt, renorm_every=renorm_every, n_blocks=n_blocks,
-                                    limit=model.blowup_limit(params), n_running=n_running, rel_tol=rel_tol,
-                                    label=f"{params.name}, mu_s={params.mu_s}")
+    sys_ = as_system(system)
+    dt = sys_.dt if dt is None else float(dt)
+    y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
+    if y.shape != (sys_.n,):
+        raise ValueError(f"y0={y0!r}: must be {sys_.n} numbers ({', '.join(sys_.state_names)})")
+    return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=t_transient, t_total=t_total, dt=dt,
+                                    renorm_every=renorm_every, n_blocks=n_blocks, limit=sys_.limit,
+                                    n_running=n_running, rel_tol=rel_tol, label=sys_.label)

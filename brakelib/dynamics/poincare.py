@@ -18,14 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import integrate as _int
-from . import model as _model
+from brakelib.dynamics import integrate as _int
+from brakelib.dynamics import kernels as _kernels
+from brakelib.dynamics.system import as_system
 
-__all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "PLANES",
-           "plane_index"]
-
-#: Names of the brake model's state coordinates.
-PLANES = {"y_a": 0, "y_b": 1, "v_a": 2, "v_b": 3}
+__all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "default_plane_value"]
 
 S_TOL = 1e-13
 #: Storage cap when only t_total is given (crossings beyond it are not recorded).
@@ -86,14 +83,6 @@ def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_tra
     return _int.OK, npts, t, steps
 
 
-@njit(cache=True)
-def _brake_poincare_kernel(z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value, direction,
-                           pts_out, t_out, ws, J):
-    """:func:`poincare_kernel` for the brake model (rhs/jac as globals: disk-cached)."""
-    return poincare_kernel(_model.rhs, _model.jac, 4, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max,
-                           k, value, direction, pts_out, t_out, ws, J)
-
-
 @dataclass(frozen=True)
 class PoincareSection:
     """Crossings of the plane z[``index``] = ``value`` in ``direction``.
@@ -116,24 +105,8 @@ class PoincareSection:
     steps: int
     final_state: np.ndarray = field(repr=False)
 
-    def coordinates(self) -> np.ndarray:
-        """The points without the plane coordinate (N, n - 1)."""
-        return np.delete(self.points, self.index, axis=1)
-
     def __len__(self) -> int:
         return self.points.shape[0]
-
-
-def plane_index(plane, n: int = 4) -> tuple[int, str]:
-    """Map a coordinate name ("y_a", "y_b", "v_a", "v_b") or an index to (index, name)."""
-    if isinstance(plane, str):
-        if plane not in PLANES:
-            raise ValueError(f"plane={plane!r}: must be one of {', '.join(PLANES)} or an index")
-        return PLANES[plane], plane
-    k = int(plane)
-    if not 0 <= k < n:
-        raise ValueError(f"plane index {plane!r}: must be in 0..{n - 1}")
-    return k, f"z[{k}]"
 
 
 def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direction: int = 1,
@@ -169,14 +142,9 @@ def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direct
     ts = np.empty(cap)
     hmin = 1e-14 * max(t_max if math.isfinite(t_max) else 1.0, 1.0)
     pa = np.ascontiguousarray(p, dtype=float)
-    if rhs is _model.rhs and jac is _model.jac and n == _model.NSTATE:
-        status, npts, t_end, steps = _brake_poincare_kernel(y, pa, float(dt), code, rtol, atol, hmin, float(limit),
-                                                            float(t_transient), float(t_max), int(index), float(value),
-                                                            int(direction), pts, ts, ws, J)
-    else:
-        status, npts, t_end, steps = poincare_kernel(rhs, jac, n, y, pa, float(dt), code, rtol, atol, hmin,
-                                                     float(limit), float(t_transient), float(t_max), int(index),
-                                                     float(value), int(direction), pts, ts, ws, J)
+    kern = _kernels.kernel("poincare", poincare_kernel, rhs, jac, n)
+    status, npts, t_end, steps = kern(y, pa, float(dt), code, rtol, atol, hmin, float(limit), float(t_transient),
+                                      float(t_max), int(index), float(value), int(direction), pts, ts, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"poincare_section({label}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
     return PoincareSection(points=pts[:npts].copy(), times=ts[:npts].copy(), index=int(index),
@@ -185,44 +153,42 @@ def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direct
                            steps=int(steps), final_state=y.copy())
 
 
-def default_plane_value(params) -> float:
-    """The paper's plane y_b for a preset (0.6 m fundamental, 0 real brake), from
-    :data:`brakelib.presets.PRESET_DEFAULTS`; raises for a custom parameter set."""
-    from .presets import preset_default
-
-    value = preset_default(params, "plane_y_b")
+def default_plane_value(system, plane="y_b") -> float:
+    """The default section value of ``plane`` for ``system`` (for the paper's presets
+    the paper's plane y_b: 0.6 m fundamental, 0 real brake, from
+    :data:`brakelib.model.presets.PRESET_DEFAULTS`); raises where there is none."""
+    sys_ = as_system(system)
+    _, name = sys_.plane_index(plane)
+    value = sys_.plane_defaults.get(name)
     if value is None:
-        raise ValueError("value is required for a custom parameter set")
-    return value
+        raise ValueError(f"plane value for {name!r} is required for {sys_.label} (no default for this system)")
+    return float(value)
 
 
-def poincare_section(params, plane="y_b", value: float | None = None, direction: int = 1, *,
+def poincare_section(system, plane="y_b", value: float | None = None, direction: int = 1, *,
                      t_transient: float = 300.0, n_points: int | None = 200, t_total: float | None = None,
                      dt: float | None = None, method: str = "rk4", y0=None, rtol: float = 1e-9,
                      atol: float = 1e-12) -> PoincareSection:
-    """Poincare section of the brake model on ``plane`` = ``value``.
+    """Poincare section of ``system`` (a System or the brake's :class:`brakelib.Params`)
+    on ``plane`` = ``value``.
 
-    ``plane`` is "y_a", "y_b", "v_a", "v_b" or an index; ``value`` defaults to the
-    paper's choice for y_b (0.6 fundamental, 0.0 real) and must be given otherwise
-    (m or m/s). ``direction`` +1 (increasing), -1 (decreasing) or 0 (both).
-    After ``t_transient`` s, collects ``n_points`` crossings (stopping also at
-    ``t_total`` s after the transient if given; with n_points=None all crossings in
-    ``t_total``). If n_points is given without t_total, the time is capped at
-    20 natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
+    ``plane`` is a coordinate name (for the brake "y_a", "y_b", "v_a", "v_b") or an
+    index; ``value`` defaults to the system's plane default (the paper's y_b: 0.6 m
+    fundamental, 0 real brake) and must be given otherwise (m or m/s).
+    ``direction`` +1 (increasing), -1 (decreasing) or 0 (both). After
+    ``t_transient`` s, collects ``n_points`` crossings (stopping also at ``t_total``
+    s after the transient if given; with n_points=None all crossings in
+    ``t_total``). If n_points is given without t_total, the time is capped at 20
+    natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
     """
-    from . import model
-
-    k, name = plane_index(plane)
-    if value is None:
-        if name != "y_b":
-            raise ValueError(f"value is required for plane {name!r}")
-        value = default_plane_value(params)
-    dt = model.default_dt(params) if dt is None else float(dt)
-    y = model.initial_state(params) if y0 is None else np.array(y0, dtype=float)
+    sys_ = as_system(system)
+    k, name = sys_.plane_index(plane)
+    value = default_plane_value(sys_, name) if value is None else value
+    dt = sys_.dt if dt is None else float(dt)
+    y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
     if t_total is None and n_points is not None:
-        t_total = 20.0 * model.natural_period(params) * int(n_points)
-    return poincare_section_system(model.rhs, model.jac, y, model.pack(params), index=k, value=float(value),
+        t_total = 20.0 * sys_.time_scale * int(n_points)
+    return poincare_section_system(sys_.rhs, sys_.jac, y, sys_.p, index=k, value=float(value),
                                    direction=direction, t_transient=t_transient, n_points=n_points,
                                    t_total=t_total, dt=dt, method=method, rtol=rtol, atol=atol,
-                                   limit=model.blowup_limit(params), plane_name=name,
-                                   label=f"{params.name}, mu_s={params.mu_s}")
+                                   limit=sys_.limit, plane_name=name, label=sys_.label)

@@ -1,0 +1,4 @@
+"""What only the book needs: :mod:`~brakelib.book.paper` (the paper's numbers, its
+column of every comparison), :mod:`~brakelib.book.report` (the claim table),
+:mod:`~brakelib.book.plotting` (the one figure style) and
+:mod:`~brakelib.book.notebook` (notebook parameter checks)."""

@@ -1,0 +1,13 @@
+"""Tools for any compiled autonomous system ``rhs(y, p, out)`` / ``jac(y, p, J)``
+(:mod:`~brakelib.dynamics.system`), independent of the brake model:
+
+- :mod:`~brakelib.dynamics.integrate`: the one integrator core (RK4, DOPRI5, tangents);
+- :mod:`~brakelib.dynamics.kernels`: the registry of disk-cached specialised kernels;
+- :mod:`~brakelib.dynamics.lyapunov`: Lyapunov spectra (eqs. 16-17);
+- :mod:`~brakelib.dynamics.poincare`: Poincare sections;
+- :mod:`~brakelib.dynamics.bifurcation`: periods and bifurcation diagrams;
+- :mod:`~brakelib.dynamics.onset`: chaos onsets by bisection;
+- :mod:`~brakelib.dynamics.sweep`: parameter sweeps, serial, process pool or Dask;
+- :mod:`~brakelib.dynamics.maps`: lambda_1 and period maps over two parameters;
+- :mod:`~brakelib.dynamics.systems`: reference systems with exact answers (Lorenz, linear).
+"""

@@ -1,0 +1,80 @@
+"""A compiled autonomous system dy/dt = f(y; p): what every tool in
+:mod:`brakelib.dynamics` works on.
+
+A system is a pair of numba-compiled functions ``rhs(y, p, out)`` (out = f(y; p)) and
+``jac(y, p, J)`` (J = df/dy), a float64 parameter vector ``p`` and the settings a
+reader should not have to supply: a start state, a fixed step for RK4, a blow-up
+limit, a natural time scale and the names of the state coordinates. Tools take either
+a :class:`System` or any object with an ``as_system()`` method (the brake's
+:class:`brakelib.Params` is one), so they never need to know which model they run:
+this is the seam between the paper's physics (:mod:`brakelib.model`) and the generic
+dynamics toolkit (ChaosTools.jl's ``DynamicalSystem`` plays the same part).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = ["System", "as_system"]
+
+
+@dataclass(frozen=True)
+class System:
+    """A compiled system and its defaults.
+
+    ``rhs``/``jac``: compiled functions (see the module docstring); ``p``: float64
+    parameter vector; ``y0``: default start state; ``dt``: default fixed RK4 step (time
+    unit of the system); ``time_scale``: a natural period (e.g. the brake's squeal
+    period), used to express horizons; ``limit``: |state| above which an integration
+    is declared divergent; ``state_names``: one name per coordinate (planes are named
+    by them); ``plane_defaults``: default section values by coordinate name;
+    ``equilibrium``: a fixed point if known (sections through it), else None;
+    ``label``: how messages name the system.
+    """
+
+    rhs: Any
+    jac: Any
+    p: np.ndarray
+    y0: np.ndarray
+    dt: float
+    time_scale: float = 1.0
+    limit: float = math.inf
+    state_names: tuple[str, ...] = ()
+    plane_defaults: Mapping[str, float] = field(default_factory=dict)
+    equilibrium: np.ndarray | None = None
+    label: str = "system"
+
+    @property
+    def n(self) -> int:
+        """Dimension of the state."""
+        return int(np.asarray(self.y0).size)
+
+    def plane_index(self, plane) -> tuple[int, str]:
+        """Map a coordinate name or an index to (index, name), with a clear error."""
+        if isinstance(plane, str):
+            if plane not in self.state_names:
+                names = ", ".join(self.state_names) or "none (use an index)"
+                raise ValueError(f"plane={plane!r}: must be one of {names} or an index 0..{self.n - 1}")
+            return self.state_names.index(plane), plane
+        if isinstance(plane, bool) or not isinstance(plane, (int, np.integer)):
+            raise ValueError(f"plane={plane!r}: must be a coordinate name or an index 0..{self.n - 1}")
+        k = int(plane)
+        if not 0 <= k < self.n:
+            raise ValueError(f"plane index {plane!r}: must be in 0..{self.n - 1}")
+        name = self.state_names[k] if k < len(self.state_names) else f"z[{k}]"
+        return k, name
+
+
+def as_system(obj) -> System:
+    """``obj`` as a :class:`System`: a System is returned as is; otherwise its
+    ``as_system()`` method is called (e.g. :meth:`brakelib.Params.as_system`)."""
+    if isinstance(obj, System):
+        return obj
+    conv = getattr(obj, "as_system", None)
+    if conv is None:
+        raise TypeError(f"{type(obj).__name__} is not a dynamical system: pass a brakelib.dynamics.System or an "
+                        "object with an as_system() method (e.g. brakelib.Params)")
+    return conv()
