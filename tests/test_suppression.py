@@ -11,8 +11,8 @@ from brakelib.cli import main
 from brakelib.model.criteria import mu_crit_negative_sliding
 from brakelib.model.friction import k_mu2, zeta_c
 from brakelib.model.presets import real
-from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_negative_sliding_with,
-                                  mu_crit_of, required_change, smallest_combined_change, suppression_table)
+from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_of, required_change,
+                                         smallest_combined_change, suppression_table)
 
 NS = "negative-sliding"
 
@@ -29,11 +29,12 @@ def changes(nominal):
 
 def test_overrides_keep_default_behaviour(nominal):
     ref = mu_crit_negative_sliding(nominal, hold_k_mu2=True).value
-    assert mu_crit_negative_sliding_with(nominal).value == pytest.approx(ref, abs=1e-12)
-    assert mu_crit_negative_sliding_with(nominal, zeta_c=zeta_c(nominal)).value == pytest.approx(ref, abs=1e-12)
-    assert mu_crit_negative_sliding_with(nominal, k_mu2=k_mu2(nominal)).value == pytest.approx(ref, abs=1e-12)
+    assert mu_crit_negative_sliding(nominal, zeta_c_fixed=zeta_c(nominal), hold_k_mu2=True).value == \
+        pytest.approx(ref, abs=1e-12)
+    assert mu_crit_negative_sliding(nominal, k_mu2_fixed=k_mu2(nominal)).value == pytest.approx(ref, abs=1e-12)
+    assert mu_crit_of(nominal, {"zeta_c": 1.0, "k_mu2": 1.0})[0] == pytest.approx(ref, abs=1e-12)
     # a larger zeta_c than V_c,o / V: negative sliding impossible, criterion absent
-    assert not mu_crit_negative_sliding_with(nominal, zeta_c=0.2).exists
+    assert not mu_crit_negative_sliding(nominal, zeta_c_fixed=0.2, hold_k_mu2=True).exists
 
 
 @pytest.mark.parametrize("name,direction", [("m_a", "decrease"), ("m_a", "increase"), ("k_b", "increase"),

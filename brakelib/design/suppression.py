@@ -6,7 +6,8 @@ critical static friction coefficient of a chaos criterion rises to ``target``
 (Table 2: mu_crit > 1)? The criteria are those of :mod:`brakelib.criteria`:
 negative sliding (eq. 21, the paper's choice for Table 2, with k_mu2 held constant
 as mu varies) or stiffness mode coupling (eq. 19). Nothing of the physics is
-re-implemented here; this module only scales one parameter and root-finds.
+re-implemented here; this module only scales one parameter and root-finds (eq. 21
+itself runs in the compiled kernels of :mod:`brakelib.model.criteria`).
 
 Method (:func:`required_change`). The change is written ``factor = 1 + pct/100``.
 For each direction the size s = |factor - 1| is scanned outward on a log-spaced grid
@@ -15,7 +16,8 @@ until mu_crit(s) >= target; the bracket is then refined with ``scipy.optimize.br
 edge where the criterion stops predicting chaos (``kind = "vanishes"``: e.g. the
 stiffness coupling disappears, so mu_crit jumps from below target to "none"), or to
 a jump of mu_crit across the target (``kind = "jump"``). No crossing over the whole
-searched range gives ``None`` ("not possible").
+searched range gives ``None`` ("not possible"). The settings of a search are one
+record, :class:`SearchSettings`.
 
 Treatment of "no mu_crit". mu_crit = None from the criterion means that no chaos is
 predicted for mu up to ``criteria.MU_MAX`` (no stiffness coupling, or c_si never
@@ -34,28 +36,36 @@ k_mu2 are derived quantities: they are overridden in eq. (21) through
 ``criteria.mu_crit_negative_sliding(..., zeta_c_fixed=, k_mu2_fixed=)``, every other
 quantity (k_mu1 = mu(zeta_c) of the law, k_mu2 when zeta_c varies) staying at its
 nominal value. k_mu2 may change sign (a decrease beyond -100%), as in Table 2.
+
+Modal-mass normalisation. c_si of complex modes needs a real modal mass (eq. 13);
+``normalisation`` chooses it (:data:`brakelib.model.stability.NORMALISATIONS`, the
+evidence for the default is documented there), and :func:`table2_normalisations`
+computes Table 2 under all of them beside the paper's values.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 from scipy.optimize import brentq, minimize
 
+from brakelib.book.paper import PAPER_TABLE2
 from brakelib.model import criteria as _criteria
 from brakelib.model.friction import k_mu2 as _k_mu2
 from brakelib.model.friction import zeta_c as _zeta_c
-from brakelib.book.paper import PAPER_TABLE2
 from brakelib.model.presets import Params
+from brakelib.model.stability import DEFAULT_NORMALISATION, NORMALISATIONS, normalisation_code
 
 __all__ = [
     "TABLE2_PARAMETERS",
     "CRITERIA",
     "PAPER_TABLE2",
     "PAPER_NOTES",
-    "mu_crit_negative_sliding_with",
+    "SearchSettings",
     "mu_crit_of",
     "required_change",
     "Change",
@@ -65,6 +75,9 @@ __all__ = [
     "design_margin",
     "CombinedChange",
     "smallest_combined_change",
+    "Table2Cell",
+    "Table2Comparison",
+    "table2_normalisations",
 ]
 
 #: Table 2's parameters, in the paper's order.
@@ -73,8 +86,9 @@ TABLE2_PARAMETERS: tuple[str, ...] = (
     "zeta_c", "k_mu2", "theta_A", "V", "N",
 )
 _FIELD_PARAMETERS = ("m_a", "m_b", "k_a", "k_b", "c_a", "c_b", "k_H", "p", "theta", "theta_A", "V", "N")
-_OVERRIDES = ("zeta_c", "k_mu2")
 _SIGN_CHANGING = ("k_mu2",)  # may pass through zero: decrease unbounded below -100%
+_NO_NEGATIVE_SLIDING = ("suppressed", "not-suppressed")
+_FINE_GRID = 400  # the criterion's own mu grid, used to re-check every root
 
 CRITERIA = ("negative-sliding", "stiffness")
 
@@ -88,19 +102,7 @@ PAPER_NOTES: dict[str, str] = {
 
 
 # ---------------------------------------------------------------------------
-# criteria with overrides
-def mu_crit_negative_sliding_with(params: Params, zeta_c: float | None = None, k_mu2: float | None = None,
-                                  hold_k_mu2: bool = True, n_grid: int = 400) -> _criteria.Criterion:
-    """Eq. (21) mu_crit with zeta_c and/or k_mu2 overridden (None: from the friction law).
-
-    A given ``k_mu2`` is held constant as mu varies (whatever ``hold_k_mu2``); a given
-    ``zeta_c`` replaces eq. (10)'s value in eq. (21). Calls
-    :func:`brakelib.criteria.mu_crit_negative_sliding` only.
-    """
-    return _criteria.mu_crit_negative_sliding(params, hold_k_mu2=hold_k_mu2, n_grid=n_grid,
-                                              k_mu2_fixed=k_mu2, zeta_c_fixed=zeta_c)
-
-
+# validation and settings
 def _check_criterion(criterion: str) -> None:
     if criterion not in CRITERIA:
         raise ValueError(f"criterion={criterion!r}: must be one of {', '.join(CRITERIA)}")
@@ -121,6 +123,51 @@ def _check_target(target: float) -> float:
     return t
 
 
+def _check_no_negative_sliding(value: str) -> None:
+    if value not in _NO_NEGATIVE_SLIDING:
+        raise ValueError(f"no_negative_sliding={value!r}: must be 'suppressed' or 'not-suppressed'")
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """How a Table 2 search runs (validated on construction).
+
+    ``target`` mu_crit to reach (dimensionless, > 0); ``criterion`` one of
+    :data:`CRITERIA`; ``hold_k_mu2`` keep k_mu2 at its nominal value as mu varies
+    (Table 2 does); ``no_negative_sliding`` how V_c,o <= zeta_c V counts
+    ("suppressed" or "not-suppressed"); ``normalisation`` c_si's real modal mass
+    (:data:`brakelib.model.stability.NORMALISATIONS`); ``max_factor`` > 1 and
+    ``min_factor`` in (0, 1) the range of scale factors searched; ``per_decade``
+    points of the outward log grid per decade of |factor - 1|; ``n_grid`` the mu grid
+    of eq. (21) while searching (results are re-checked on the criterion's 400).
+    """
+
+    target: float = 1.0
+    criterion: str = "negative-sliding"
+    hold_k_mu2: bool = True
+    no_negative_sliding: str = "suppressed"
+    normalisation: str = DEFAULT_NORMALISATION
+    max_factor: float = 1e4
+    min_factor: float = 1e-4
+    per_decade: int = 12
+    n_grid: int = 60
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "target", _check_target(self.target))
+        _check_criterion(self.criterion)
+        _check_no_negative_sliding(self.no_negative_sliding)
+        normalisation_code(self.normalisation)
+        if not (self.max_factor > 1 and 0 < self.min_factor < 1):
+            raise ValueError("need max_factor > 1 and 0 < min_factor < 1")
+        if not (int(self.per_decade) == self.per_decade >= 1 and int(self.n_grid) == self.n_grid >= 2):
+            raise ValueError(f"per_decade={self.per_decade!r}, n_grid={self.n_grid!r}: need integers >= 1 and >= 2")
+
+    def with_grid(self, n_grid: int) -> "SearchSettings":
+        return dataclasses.replace(self, n_grid=n_grid)
+
+
+# ---------------------------------------------------------------------------
+# mu_crit with some parameters scaled
 def _apply(params: Params, factors: dict[str, float]) -> tuple[Params, dict[str, float]]:
     """Params with the field parameters scaled, and the overrides (zeta_c, k_mu2)."""
     changes = {k: getattr(params, k) * f for k, f in factors.items() if k in _FIELD_PARAMETERS}
@@ -136,9 +183,9 @@ def _apply(params: Params, factors: dict[str, float]) -> tuple[Params, dict[str,
 
 
 def mu_crit_of(params: Params, factors: dict[str, float] | None = None, criterion: str = "negative-sliding",
-               hold_k_mu2: bool = True, n_grid: int = 400,
-               no_negative_sliding: str = "suppressed") -> tuple[float, str]:
-    """mu_crit with the parameters of ``factors`` (name -> scale factor) scaled.
+               hold_k_mu2: bool = True, n_grid: int = _FINE_GRID, no_negative_sliding: str = "suppressed",
+               normalisation: str = DEFAULT_NORMALISATION) -> tuple[float, str]:
+    """mu_crit (dimensionless) with the parameters of ``factors`` (name -> scale factor) scaled.
 
     Returns ``(value, reason)``: ``value`` is mu_crit, ``math.inf`` where the
     criterion predicts no chaos for mu <= criteria.MU_MAX (or, with
@@ -147,20 +194,17 @@ def mu_crit_of(params: Params, factors: dict[str, float] | None = None, criterio
     suppressed. Raises ValueError for parameters outside their allowed ranges.
     """
     _check_criterion(criterion)
+    _check_no_negative_sliding(no_negative_sliding)
     prm, over = _apply(params, dict(factors or {}))
     if criterion == "stiffness":
         c = _criteria.mu_crit_stiffness(prm)
         return (c.value, "") if c.exists else (math.inf, c.reason)
     zc = over.get("zeta_c", _zeta_c(prm))
     if not prm.V_c > zc * prm.V:
-        reason = (f"V_c,o = {prm.V_c:.4g} m/s <= zeta_c V = {zc * prm.V:.4g} m/s: no negative sliding (eq. 20)")
-        if no_negative_sliding == "suppressed":
-            return math.inf, reason
-        if no_negative_sliding == "not-suppressed":
-            return -math.inf, reason
-        raise ValueError(f"no_negative_sliding={no_negative_sliding!r}: must be 'suppressed' or 'not-suppressed'")
-    c = mu_crit_negative_sliding_with(prm, zeta_c=over.get("zeta_c"), k_mu2=over.get("k_mu2"),
-                                      hold_k_mu2=hold_k_mu2, n_grid=n_grid)
+        reason = f"V_c,o = {prm.V_c:.4g} m/s <= zeta_c V = {zc * prm.V:.4g} m/s: no negative sliding (eq. 20)"
+        return (math.inf if no_negative_sliding == "suppressed" else -math.inf), reason
+    c = _criteria.mu_crit_negative_sliding(prm, hold_k_mu2=hold_k_mu2, n_grid=n_grid, k_mu2_fixed=over.get("k_mu2"),
+                                           zeta_c_fixed=over.get("zeta_c"), normalisation=normalisation)
     return (c.value, c.reason) if c.exists else (math.inf, c.reason)
 
 
@@ -220,10 +264,115 @@ def _s_grid(s_max: float, direction: str, parameter: str, per_decade: int) -> np
     return np.unique(g)
 
 
+class _MuCritCurve:
+    """mu_crit as a function of the size s = |factor - 1| of one parameter's change in
+    one direction (cached), and the :class:`Change` records built from it."""
+
+    def __init__(self, params: Params, parameter: str, direction: str, settings: SearchSettings):
+        self.params, self.parameter, self.direction, self.settings = params, parameter, direction, settings
+        self.sign = -1.0 if direction == "decrease" else 1.0
+        self.s_max = _s_limits(params, parameter, direction, settings.min_factor, settings.max_factor)
+        edge = self.sign * 100.0 * self.s_max
+        self.searched = (0.0, edge) if direction == "increase" else (edge, 0.0)
+        self.cache: dict[float, tuple[float, str]] = {}
+
+    def __call__(self, s: float) -> tuple[float, str]:
+        if s not in self.cache:
+            st = self.settings
+            self.cache[s] = mu_crit_of(self.params, {self.parameter: 1.0 + self.sign * s}, st.criterion, st.hold_k_mu2,
+                                       st.n_grid, st.no_negative_sliding, st.normalisation)
+        return self.cache[s]
+
+    def gap(self, s: float) -> float:
+        """mu_crit(s) - target."""
+        return self(s)[0] - self.settings.target
+
+    def change(self, s: float, before: float | None, kind: str, reason: str = "") -> Change:
+        return Change(self.parameter, self.direction, self.sign * 100.0 * s, 1.0 + self.sign * s, kind, self(s)[0],
+                      None if before is None else self(before)[0], self.searched, reason)
+
+    def not_possible(self) -> Change:
+        vmax = max(v for v, _ in self.cache.values())
+        return Change(self.parameter, self.direction, None, None, "none", None, None, self.searched,
+                      f"not possible: mu_crit stays below {self.settings.target:g} over the searched range "
+                      f"(max {vmax:.4g})")
+
+
+def _scan_outward(curve: _MuCritCurve) -> tuple[float, float] | None:
+    """The first grid step (a, b) of s with mu_crit(a) < target <= mu_crit(b), or None."""
+    s_prev = 0.0
+    for s in _s_grid(curve.s_max, curve.direction, curve.parameter, curve.settings.per_decade):
+        if curve.gap(float(s)) >= 0:
+            return s_prev, float(s)
+        s_prev = float(s)
+    return None
+
+
+def _bisect(g: Callable[[float], float], a: float, b: float) -> tuple[float, float]:
+    """One bisection step keeping g(a) < 0 <= g(b)."""
+    m = 0.5 * (a + b)
+    return (a, m) if g(m) >= 0 else (m, b)
+
+
+def _continuous_root(curve: _MuCritCurve, a: float, b: float) -> tuple[float | None, float, float]:
+    """Brent's root of mu_crit(s) = target in [a, b] where mu_crit is finite at both
+    ends (bisecting towards finite ends first); (root or None, a, b)."""
+    g = curve.gap
+    while True:
+        if math.isfinite(g(a)) and math.isfinite(g(b)):
+            try:
+                r = brentq(g, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+            except ValueError:
+                return None, a, b
+            # brentq returns one end of a final bracket: a jump there is not a root
+            return (r if abs(g(r)) <= 1e-7 else None), a, b
+        if b - a <= 1e-13 * max(b, 1e-3):
+            return None, a, b
+        a, b = _bisect(g, a, b)
+
+
+def _edge(curve: _MuCritCurve, a: float, b: float) -> Change:
+    """Bisect to the discontinuity in [a, b]: the criterion vanishes or mu_crit jumps there."""
+    while b - a > 1e-12 * max(b, 1e-3):
+        a, b = _bisect(curve.gap, a, b)
+    vb, why = curve(b)
+    if math.isinf(vb):
+        return curve.change(b, a, "vanishes", f"criterion predicts no chaos beyond this change ({why})")
+    return curve.change(b, a, "jump", f"mu_crit jumps from {curve(a)[0]:.4g} to {vb:.4g} here")
+
+
+def _search(params: Params, parameter: str, direction: str, settings: SearchSettings) -> Change:
+    """The smallest change of ``parameter`` in ``direction`` reaching the target (see the module doc)."""
+    curve = _MuCritCurve(params, parameter, direction, settings)
+    v0, _ = curve(0.0)
+    if v0 >= settings.target:
+        return Change(parameter, direction, 0.0, 1.0, "nominal", v0, None, curve.searched, "already at or above target")
+    bracket = _scan_outward(curve)
+    if bracket is None:
+        return curve.not_possible()
+    root, a, b = _continuous_root(curve, *bracket)
+    if root is not None:
+        return curve.change(root, a, "root")
+    return _edge(curve, a, b)
+
+
+def _one_direction(params: Params, parameter: str, direction: str, settings: SearchSettings) -> Change:
+    """:func:`_search`, redone on the criterion's own mu grid if a root found on the
+    coarse search grid does not hold on it."""
+    res = _search(params, parameter, direction, settings)
+    if (settings.criterion == "negative-sliding" and settings.n_grid != _FINE_GRID and res.factor is not None
+            and res.kind == "root"):
+        fine, _ = mu_crit_of(params, {parameter: res.factor}, settings.criterion, settings.hold_k_mu2, _FINE_GRID,
+                             settings.no_negative_sliding, settings.normalisation)
+        if not abs(fine - res.mu_crit) <= 1e-9:
+            res = _search(params, parameter, direction, settings.with_grid(_FINE_GRID))
+    return res
+
+
 def required_change(params: Params, parameter: str, target: float = 1.0, criterion: str = "negative-sliding",
                     direction: str = "both", max_factor: float = 1e4, min_factor: float = 1e-4,
                     hold_k_mu2: bool = True, no_negative_sliding: str = "suppressed", per_decade: int = 12,
-                    n_grid: int = 60) -> dict[str, Change] | Change:
+                    n_grid: int = 60, normalisation: str = DEFAULT_NORMALISATION) -> dict[str, Change] | Change:
     """The % change of ``parameter`` alone that brings mu_crit up to ``target``.
 
     ``direction`` "decrease", "increase" or "both" (a dict of the two). Decreases
@@ -231,99 +380,26 @@ def required_change(params: Params, parameter: str, target: float = 1.0, criteri
     of sign), increases (1, max_factor] (theta, theta_A: below pi/2). ``n_grid`` is
     the mu grid of eq. (21) used while searching; every result is re-checked with
     the criterion's default grid (400) and the search is redone on that grid if the
-    two disagree. Returns :class:`Change` (``pct`` None: not possible).
+    two disagree. The other arguments are those of :class:`SearchSettings`. Returns
+    :class:`Change` (``pct`` None: not possible).
     """
     _check_parameter(parameter)
-    _check_criterion(criterion)
-    target = _check_target(target)
-    if not (max_factor > 1 and 0 < min_factor < 1):
-        raise ValueError("need max_factor > 1 and 0 < min_factor < 1")
+    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, max_factor,
+                              min_factor, per_decade, n_grid)
     if direction == "both":
-        return {d: required_change(params, parameter, target, criterion, d, max_factor, min_factor, hold_k_mu2,
-                                   no_negative_sliding, per_decade, n_grid)
-                for d in ("decrease", "increase")}
+        return {d: _one_direction(params, parameter, d, settings) for d in ("decrease", "increase")}
     if direction not in ("decrease", "increase"):
         raise ValueError(f"direction={direction!r}: must be 'decrease', 'increase' or 'both'")
-    res = _search(params, parameter, target, criterion, direction, max_factor, min_factor, hold_k_mu2,
-                  no_negative_sliding, per_decade, n_grid)
-    if criterion == "negative-sliding" and n_grid != 400 and res.factor is not None and res.kind == "root":
-        fine, _ = mu_crit_of(params, {parameter: res.factor}, criterion, hold_k_mu2, 400, no_negative_sliding)
-        if not abs(fine - res.mu_crit) <= 1e-9:
-            res = _search(params, parameter, target, criterion, direction, max_factor, min_factor, hold_k_mu2,
-                          no_negative_sliding, per_decade, 400)
-    return res
-
-
-def _search(params, parameter, target, criterion, direction, max_factor, min_factor, hold_k_mu2,
-            no_negative_sliding, per_decade, n_grid) -> Change:
-    sign = -1.0 if direction == "decrease" else 1.0
-    s_max = _s_limits(params, parameter, direction, min_factor, max_factor)
-    searched = (0.0, sign * 100.0 * s_max) if direction == "increase" else (sign * 100.0 * s_max, 0.0)
-    cache: dict[float, tuple[float, str]] = {}
-
-    def mc(s: float) -> tuple[float, str]:
-        if s not in cache:
-            cache[s] = mu_crit_of(params, {parameter: 1.0 + sign * s}, criterion, hold_k_mu2, n_grid,
-                                  no_negative_sliding)
-        return cache[s]
-
-    def done(s, before, kind, reason=""):
-        return Change(parameter, direction, sign * 100.0 * s, 1.0 + sign * s, kind, mc(s)[0], mc(before)[0],
-                      searched, reason)
-
-    v0, _ = mc(0.0)
-    if v0 >= target:
-        return Change(parameter, direction, 0.0, 1.0, "nominal", v0, None, searched, "already at or above target")
-    s_prev = 0.0
-    hit = None
-    for s in _s_grid(s_max, direction, parameter, per_decade):
-        v, _ = mc(float(s))
-        if v >= target:
-            hit = float(s)
-            break
-        s_prev = float(s)
-    if hit is None:
-        vmax = max(mc(float(s))[0] for s in cache)
-        return Change(parameter, direction, None, None, "none", None, None, searched,
-                      f"not possible: mu_crit stays below {target:g} over the searched range (max {vmax:.4g})")
-    a, b = s_prev, hit  # mu_crit(a) < target <= mu_crit(b)
-    g = lambda s: mc(s)[0] - target  # noqa: E731
-    while True:
-        ga, gb = g(a), g(b)
-        if math.isfinite(ga) and math.isfinite(gb):
-            try:
-                r = brentq(g, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
-            except ValueError:
-                r = None
-            if r is not None:
-                # brentq returns one end of a final bracket; take the side at or above target if needed
-                if abs(g(r)) <= 1e-7:
-                    return done(r, a, "root")
-            break
-        if b - a <= 1e-13 * max(b, 1e-3):
-            break
-        m = 0.5 * (a + b)
-        if g(m) >= 0:
-            b = m
-        else:
-            a = m
-    # discontinuity: bisect to the edge
-    while b - a > 1e-12 * max(b, 1e-3):
-        m = 0.5 * (a + b)
-        if g(m) >= 0:
-            b = m
-        else:
-            a = m
-    vb, why = mc(b)
-    if math.isinf(vb):
-        return done(b, a, "vanishes", f"criterion predicts no chaos beyond this change ({why})")
-    return done(b, a, "jump", f"mu_crit jumps from {mc(a)[0]:.4g} to {vb:.4g} here")
+    return _one_direction(params, parameter, direction, settings)
 
 
 # ---------------------------------------------------------------------------
 # the table
 @dataclass(frozen=True)
 class SuppressionRow:
+    """One row of Table 2: the % decrease and increase of ``parameter`` (None: not
+    possible), mu_crit at nominal, a note, and the two :class:`Change` records."""
+
     parameter: str
     decrease_pct: float | None
     increase_pct: float | None
@@ -344,6 +420,7 @@ class SuppressionTable:
     mu_s: float
     hold_k_mu2: bool
     no_negative_sliding: str
+    normalisation: str = DEFAULT_NORMALISATION
     runtime_s: float = field(default=0.0, compare=False)
 
     @property
@@ -363,6 +440,7 @@ class SuppressionTable:
             "margin": fin(self.margin),
             "hold_k_mu2": self.hold_k_mu2,
             "no_negative_sliding": self.no_negative_sliding,
+            "normalisation": self.normalisation,
             "details": {r.parameter: {"decrease": r.decrease.as_dict(), "increase": r.increase.as_dict(),
                                       "reason": r.reason or None} for r in self.rows},
             "paper": {k: {"decrease_pct": v[0], "increase_pct": v[1]} for k, v in PAPER_TABLE2.items()},
@@ -378,8 +456,9 @@ class SuppressionTable:
 
         mc = "none" if self.mu_crit_nominal is None else f"{self.mu_crit_nominal:.4f}"
         mg = "n/a" if self.margin is None else f"{self.margin:+.4f}"
+        norm = "" if self.normalisation == DEFAULT_NORMALISATION else f"   (c_si: {self.normalisation})"
         lines = [f"criterion: {self.criterion}   target: mu_crit >= {self.target:g}   "
-                 f"(k_mu2 held: {self.hold_k_mu2})",
+                 f"(k_mu2 held: {self.hold_k_mu2}){norm}",
                  f"nominal mu_crit = {mc}, mu_s = {self.mu_s:g}, margin mu_crit - mu_s = {mg}"]
         head = f"{'parameter':<9} {'decrease':>14} {'increase':>14}"
         if paper:
@@ -407,32 +486,138 @@ def _row_reason(dec: Change, inc: Change) -> str:
 def suppression_table(params: Params, target: float = 1.0, criterion: str = "negative-sliding",
                       parameters: Sequence[str] = TABLE2_PARAMETERS, hold_k_mu2: bool = True,
                       max_factor: float = 1e4, min_factor: float = 1e-4,
-                      no_negative_sliding: str = "suppressed", n_grid: int = 60) -> SuppressionTable:
-    """Table 2 for ``params`` (the paper uses ``real().with_damping(0.1)``)."""
-    import time
+                      no_negative_sliding: str = "suppressed", n_grid: int = 60,
+                      normalisation: str = DEFAULT_NORMALISATION,
+                      progress: Callable[[str], None] | None = None) -> SuppressionTable:
+    """Table 2 for ``params`` (the paper uses ``real().with_damping(0.1)``): the %
+    change of each of ``parameters`` that lifts mu_crit to ``target``.
 
+    The other arguments are those of :class:`SearchSettings`; ``progress``, if
+    given, is called with each parameter's name once its row is done.
+    """
     t0 = time.perf_counter()
-    _check_criterion(criterion)
-    target = _check_target(target)
+    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, max_factor,
+                              min_factor, 12, n_grid)
     parameters = tuple(parameters)
     for p in parameters:
         _check_parameter(p)
-    nominal, _ = mu_crit_of(params, None, criterion, hold_k_mu2, 400, no_negative_sliding)
+    nominal, _ = mu_crit_of(params, None, criterion, hold_k_mu2, _FINE_GRID, no_negative_sliding, normalisation)
+    nominal_or_none = nominal if math.isfinite(nominal) else None
     rows = []
     for name in parameters:
-        both = required_change(params, name, target, criterion, "both", max_factor, min_factor, hold_k_mu2,
-                               no_negative_sliding, n_grid=n_grid)
-        dec, inc = both["decrease"], both["increase"]
-        rows.append(SuppressionRow(name, dec.pct, inc.pct, nominal if math.isfinite(nominal) else None,
-                                   _row_reason(dec, inc), dec, inc))
-    return SuppressionTable(target, criterion, tuple(rows), nominal if math.isfinite(nominal) else None,
-                            params.mu_s, hold_k_mu2, no_negative_sliding, time.perf_counter() - t0)
+        dec, inc = (_one_direction(params, name, d, settings) for d in ("decrease", "increase"))
+        rows.append(SuppressionRow(name, dec.pct, inc.pct, nominal_or_none, _row_reason(dec, inc), dec, inc))
+        if progress is not None:
+            progress(name)
+    return SuppressionTable(settings.target, criterion, tuple(rows), nominal_or_none, params.mu_s, hold_k_mu2,
+                            no_negative_sliding, normalisation, time.perf_counter() - t0)
 
 
-def design_margin(params: Params, criterion: str = "negative-sliding", hold_k_mu2: bool = True) -> float | None:
-    """mu_crit - mu_s for the design as it stands; None where no mu_crit exists."""
-    v, _ = mu_crit_of(params, None, criterion, hold_k_mu2)
+def design_margin(params: Params, criterion: str = "negative-sliding", hold_k_mu2: bool = True,
+                  normalisation: str = DEFAULT_NORMALISATION) -> float | None:
+    """mu_crit - mu_s for the design as it stands (dimensionless); None where no mu_crit exists."""
+    v, _ = mu_crit_of(params, None, criterion, hold_k_mu2, normalisation=normalisation)
     return v - params.mu_s if math.isfinite(v) else None
+
+
+# ---------------------------------------------------------------------------
+# Table 2 under each modal-mass normalisation, beside the paper
+@dataclass(frozen=True)
+class Table2Cell:
+    """One of Table 2's 28 cells: ``parameter``, ``direction``, the paper's value
+    (``paper``, % or None for "not possible"/blank), ours under each normalisation
+    (``ours``: name -> % or None) and the relative difference |ours - paper| / |paper|
+    (``rel_diff``: name -> float, None where either value is None)."""
+
+    parameter: str
+    direction: str
+    paper: float | None
+    ours: dict[str, float | None]
+    rel_diff: dict[str, float | None]
+
+    def within(self, normalisation: str, tol: float = 0.1) -> bool:
+        d = self.rel_diff[normalisation]
+        return d is not None and d <= tol
+
+    def same_verdict(self, normalisation: str) -> bool:
+        """Possible / not possible as in the paper."""
+        return (self.ours[normalisation] is None) == (self.paper is None)
+
+
+@dataclass(frozen=True)
+class Table2Comparison:
+    """:func:`table2_normalisations`' result: the 28 ``cells``, the ``tables`` per
+    normalisation, and per normalisation ``within_10pct`` (cells within 10% of the
+    paper's printed values), ``compared`` (cells where ours or the paper has a value,
+    the book's denominator), ``same_verdict`` (of 28: possible/not possible as in the
+    paper) and ``mu_crit_nominal``."""
+
+    normalisations: tuple[str, ...]
+    cells: tuple[Table2Cell, ...]
+    tables: dict[str, SuppressionTable]
+
+    def within_10pct(self, normalisation: str) -> int:
+        return sum(c.within(normalisation) for c in self.cells)
+
+    def compared(self, normalisation: str) -> int:
+        return sum(not (c.paper is None and c.ours[normalisation] is None) for c in self.cells)
+
+    def same_verdict(self, normalisation: str) -> int:
+        return sum(c.same_verdict(normalisation) for c in self.cells)
+
+    def differing_rows(self) -> list[str]:
+        """Parameters whose cells are not the same (to 0.1%) under every normalisation."""
+        out = []
+        for c in self.cells:
+            vals = [c.ours[n] for n in self.normalisations]
+            same = all((v is None) == (vals[0] is None) for v in vals) and (
+                vals[0] is None or all(abs(v - vals[0]) <= 1e-3 * max(abs(vals[0]), 1e-12) for v in vals))
+            if not same and c.parameter not in out:
+                out.append(c.parameter)
+        return out
+
+    def summary(self) -> dict[str, dict[str, Any]]:
+        return {n: {"within_10pct": self.within_10pct(n), "compared": self.compared(n),
+                    "same_verdict": self.same_verdict(n), "of": len(self.cells),
+                    "mu_crit_nominal": self.tables[n].mu_crit_nominal} for n in self.normalisations}
+
+    def text(self) -> str:
+        def pct(v):
+            return "n.p." if v is None else f"{v:+.1f}%"
+
+        def rel(v):
+            return "" if v is None else f"({100 * v:.0f}%)"
+
+        head = f"{'parameter':<9} {'dir':<4} {'paper':>9} " + " ".join(f"{n:>20}" for n in self.normalisations)
+        lines = [head, "-" * len(head)]
+        for c in self.cells:
+            lines.append(f"{c.parameter:<9} {c.direction[:3]:<4} {pct(c.paper):>9} "
+                         + " ".join(f"{pct(c.ours[n]) + ' ' + rel(c.rel_diff[n]):>20}" for n in self.normalisations))
+        for n, s in self.summary().items():
+            lines.append(f"{n}: {s['within_10pct']} of {s['compared']} within 10%, same verdict in "
+                         f"{s['same_verdict']} of {s['of']}, nominal mu_crit = {s['mu_crit_nominal']}")
+        return "\n".join(lines)
+
+
+def table2_normalisations(params: Params, normalisations: Sequence[str] = NORMALISATIONS,
+                          **table_options) -> Table2Comparison:
+    """Table 2 (:func:`suppression_table`, negative-sliding criterion unless
+    ``table_options`` say otherwise) under each modal-mass normalisation of
+    :data:`brakelib.model.stability.NORMALISATIONS`, side by side on all 28 cells
+    with the paper's values (:data:`PAPER_TABLE2`) and each cell's relative
+    difference. No parameter is tuned: the same brake and search for each."""
+    normalisations = tuple(normalisations)
+    for n in normalisations:
+        normalisation_code(n)
+    tables = {n: suppression_table(params, normalisation=n, **table_options) for n in normalisations}
+    cells = []
+    for i, name in enumerate(tables[normalisations[0]].rows):
+        for j, direction in enumerate(("decrease", "increase")):
+            paper = PAPER_TABLE2[name.parameter][j]
+            ours = {n: (tables[n].rows[i].decrease_pct, tables[n].rows[i].increase_pct)[j] for n in normalisations}
+            rel = {n: None if v is None or paper is None else abs(v - paper) / abs(paper) for n, v in ours.items()}
+            cells.append(Table2Cell(name.parameter, direction, paper, ours, rel))
+    return Table2Comparison(normalisations, tuple(cells), tables)
 
 
 # ---------------------------------------------------------------------------
@@ -459,19 +644,7 @@ class CombinedChange:
                 "message": self.message}
 
 
-def smallest_combined_change(params: Params, parameters: Sequence[str] = ("m_a", "k_a", "k_b"),
-                             bounds: tuple[float, float] = (-50.0, 50.0), target: float = 1.0,
-                             criterion: str = "negative-sliding", hold_k_mu2: bool = True,
-                             no_negative_sliding: str = "suppressed", n_grid: int = 60,
-                             starts: Iterable[Sequence[float]] | None = None) -> CombinedChange:
-    """Minimise ||ln(factor)|| over several parameters subject to mu_crit >= target.
-
-    ``bounds`` are % changes applied to every parameter. SLSQP from several starting
-    points (the single-parameter solutions inside the bounds, the corners of the
-    box); the constraint uses min(mu_crit, MU_MAX) so that "no chaos" is finite.
-    """
-    target = _check_target(target)
-    _check_criterion(criterion)
+def _combined_parameters(parameters: Sequence[str]) -> tuple[str, ...]:
     parameters = tuple(parameters)
     if not parameters:
         raise ValueError("give at least one parameter")
@@ -479,53 +652,100 @@ def smallest_combined_change(params: Params, parameters: Sequence[str] = ("m_a",
         _check_parameter(p)
         if p in _SIGN_CHANGING:
             raise ValueError(f"{p}: may change sign, not supported by the log-change minimisation")
+    return parameters
+
+
+def _log_box(bounds: tuple[float, float]) -> tuple[float, float]:
+    """The % bounds as bounds on u = ln(factor)."""
     lo, hi = bounds
     if not (-100 < lo < 0 < hi):
         raise ValueError(f"bounds={bounds!r}: need -100 < lower < 0 < upper (%)")
-    ulo, uhi = math.log1p(lo / 100), math.log1p(hi / 100)
-    cap = _criteria.MU_MAX
-    cache: dict[tuple, float] = {}
+    return math.log1p(lo / 100), math.log1p(hi / 100)
 
-    def mu_at(u) -> float:
+
+class _CombinedProblem:
+    """mu_crit as a function of the log-factors u of several parameters (cached), and
+    the constraint min(mu_crit, MU_MAX) - target >= 0 ("no chaos" counts as MU_MAX)."""
+
+    def __init__(self, params: Params, parameters: tuple[str, ...], settings: SearchSettings):
+        self.params, self.parameters, self.settings = params, parameters, settings
+        self.cache: dict[tuple, float] = {}
+
+    def mu_at(self, u) -> float:
         key = tuple(np.round(np.asarray(u, float), 14))
-        if key not in cache:
+        if key not in self.cache:
+            st = self.settings
             try:
-                v, _ = mu_crit_of(params, {p: math.exp(x) for p, x in zip(parameters, key)}, criterion, hold_k_mu2,
-                                  n_grid, no_negative_sliding)
+                v, _ = mu_crit_of(self.params, {p: math.exp(x) for p, x in zip(self.parameters, key)}, st.criterion,
+                                  st.hold_k_mu2, st.n_grid, st.no_negative_sliding, st.normalisation)
             except ValueError:
                 v = -math.inf
-            cache[key] = v
-        return cache[key]
+            self.cache[key] = v
+        return self.cache[key]
 
-    def con(u):
-        v = mu_at(u)
-        return min(v, cap) - target if v > -math.inf else -target
+    def constraint(self, u) -> float:
+        v = self.mu_at(u)
+        return min(v, _criteria.MU_MAX) - self.settings.target if v > -math.inf else -self.settings.target
 
+
+def _starting_points(params: Params, parameters: tuple[str, ...], bounds: tuple[float, float],
+                     settings: SearchSettings, starts: Iterable[Sequence[float]] | None) -> list[np.ndarray]:
+    """The given ``starts`` (%), each single-parameter solution inside the % ``bounds``,
+    and two points on the box's diagonal (half way to each corner in ln(factor))."""
     n = len(parameters)
-    x0s: list[np.ndarray] = []
-    if starts is not None:
-        x0s += [np.log1p(np.asarray(s, float) / 100) for s in starts]
+    lo, hi = bounds
+    box = _log_box(bounds)
+    x0s = [np.log1p(np.asarray(s, float) / 100) for s in (starts or ())]
     for j, p in enumerate(parameters):
-        for c in required_change(params, p, target, criterion, "both", hold_k_mu2=hold_k_mu2,
-                                 no_negative_sliding=no_negative_sliding, n_grid=n_grid).values():
+        for d in ("decrease", "increase"):
+            c = _one_direction(params, p, d, settings)
             if c.pct is not None and lo <= c.pct <= hi:
                 x = np.zeros(n)
                 x[j] = math.log(c.factor)
                 x0s.append(x)
-    x0s.append(np.full(n, 0.5 * uhi))
-    x0s.append(np.full(n, 0.5 * ulo))
+    x0s.append(np.full(n, 0.5 * box[1]))
+    x0s.append(np.full(n, 0.5 * box[0]))
+    return x0s
+
+
+def _best_feasible(problem: _CombinedProblem, x0s: list[np.ndarray], box: tuple[float, float]) -> np.ndarray | None:
+    """SLSQP from each start; the feasible end point of least ||u||, or None."""
+    n = len(problem.parameters)
     best = None
     for x0 in x0s:
         res = minimize(lambda u: float(np.dot(u, u)), x0, jac=lambda u: 2 * np.asarray(u), method="SLSQP",
-                       bounds=[(ulo, uhi)] * n, constraints=[{"type": "ineq", "fun": con}],
+                       bounds=[box] * n, constraints=[{"type": "ineq", "fun": problem.constraint}],
                        options={"maxiter": 200, "ftol": 1e-12, "eps": 1e-7})
-        u = np.clip(res.x, ulo, uhi)
-        if con(u) >= -1e-6 and (best is None or np.dot(u, u) < np.dot(best, best)):
+        u = np.clip(res.x, *box)
+        if problem.constraint(u) >= -1e-6 and (best is None or np.dot(u, u) < np.dot(best, best)):
             best = u
+    return best
+
+
+def smallest_combined_change(params: Params, parameters: Sequence[str] = ("m_a", "k_a", "k_b"),
+                             bounds: tuple[float, float] = (-50.0, 50.0), target: float = 1.0,
+                             criterion: str = "negative-sliding", hold_k_mu2: bool = True,
+                             no_negative_sliding: str = "suppressed", n_grid: int = 60,
+                             starts: Iterable[Sequence[float]] | None = None,
+                             normalisation: str = DEFAULT_NORMALISATION) -> CombinedChange:
+    """Minimise ||ln(factor)|| over several parameters subject to mu_crit >= target.
+
+    ``bounds`` are % changes applied to every parameter. SLSQP from several starting
+    points (the single-parameter solutions inside the bounds, two points on the
+    box's diagonal, and ``starts`` in %); the constraint uses min(mu_crit, MU_MAX)
+    so that "no chaos" is finite. The other arguments are those of
+    :class:`SearchSettings`.
+    """
+    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, n_grid=n_grid)
+    parameters = _combined_parameters(parameters)
+    box = _log_box(bounds)
+    problem = _CombinedProblem(params, parameters, settings)
+    best = _best_feasible(problem, _starting_points(params, parameters, bounds, settings, starts), box)
     if best is None:
-        return CombinedChange(parameters, None, None, None, False, target, criterion,
-                              f"infeasible: no combination within {lo:+g}%..{hi:+g}% found with mu_crit >= {target:g}")
-    v = mu_at(best)
+        return CombinedChange(parameters, None, None, None, False, settings.target, criterion,
+                              f"infeasible: no combination within {bounds[0]:+g}%..{bounds[1]:+g}% found with "
+                              f"mu_crit >= {settings.target:g}")
+    v = problem.mu_at(best)
     return CombinedChange(parameters, {p: 100 * math.expm1(x) for p, x in zip(parameters, best)}, v,
-                          float(np.linalg.norm(best)), True, target, criterion,
+                          float(np.linalg.norm(best)), True, settings.target, criterion,
                           "ok" if math.isfinite(v) else "ok (criterion predicts no chaos at the optimum)")

@@ -7,6 +7,7 @@ sliding ratio zeta' = zeta / zeta_c, as in eq. (9).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +60,15 @@ def zeta_c(params: Params) -> float:
     branch W0 (``scipy.special.lambertw(k=0)``).
     """
     a, b = params.alpha_mu, params.beta_mu
-    return float(lambertw(8.0 * (a / b) ** 2 / (1.0 - params.mu_k), 0).real / (2.0 * a))
+    try:
+        arg = 8.0 * (a / b) ** 2 / (1.0 - params.mu_k)
+    except OverflowError:
+        arg = math.inf
+    z = float(lambertw(arg, 0).real / (2.0 * a)) if math.isfinite(arg) else math.inf
+    if not (math.isfinite(z) and z > 0):
+        raise ValueError(f"zeta_c of eq. (10) is not finite and positive ({z!r}) for alpha_mu={a:.6g}, "
+                         f"beta_mu={b:.6g}, mu_k={params.mu_k:.6g}: these magnitudes overflow double precision")
+    return z
 
 
 def zeta_c_exact(params: Params) -> float:
@@ -78,7 +87,11 @@ def zeta_c_exact(params: Params) -> float:
 
 def k_mu1(params: Params) -> float:
     """Eq. (22): stick slope k_mu1 ~ mu(zeta_c), with zeta_c from eq. (10)."""
-    return mu(zeta_c(params), params)
+    k1 = mu(zeta_c(params), params)
+    if not math.isfinite(k1):
+        raise ValueError(f"k_mu1 of eq. (22) is not finite ({k1!r}) for mu_s={params.mu_s:.6g}: "
+                         "this magnitude overflows double precision")
+    return k1
 
 
 def k_mu2(params: Params) -> float:
@@ -90,7 +103,12 @@ def k_mu2(params: Params) -> float:
     if params.theta_A <= 0:
         raise ValueError("theta_A=0: eq. (22) for k_mu2 is 0/0; give theta_A > 0")
     t2 = 2.0 * params.theta_A
-    return (mu(t2, params) - params.mu_s) * zeta_c(params) / t2
+    k2 = (mu(t2, params) - params.mu_s) * zeta_c(params) / t2
+    if not math.isfinite(k2):
+        raise ValueError(f"k_mu2 of eq. (22) is not finite ({k2!r}) for mu_s={params.mu_s:.6g}, "
+                         f"theta_A={params.theta_A:.6g}, alpha_mu={params.alpha_mu:.6g}, "
+                         f"beta_mu={params.beta_mu:.6g}: these magnitudes overflow double precision")
+    return k2
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from scipy.optimize import brentq
 
 from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 from brakelib.model.presets import Params
-from brakelib.model.stability import modal_analysis
+from brakelib.model.stability import DEFAULT_NORMALISATION, check_finite, modal_analysis
 
 __all__ = ["LimitCycle", "limit_cycle", "negative_sliding_phase", "phase_from_balance", "SimulatedAmplitude",
            "simulated_amplitude"]
@@ -65,14 +65,19 @@ def negative_sliding_phase(params: Params) -> float:
     return math.acos(1.0 - zc * params.V / params.V_c)
 
 
-def limit_cycle(params: Params, mu: float | None = None) -> LimitCycle:
+def limit_cycle(params: Params, mu: float | None = None, normalisation: str = DEFAULT_NORMALISATION) -> LimitCycle:
     """Eq. (15) for the least stable mode at friction ``mu`` (default mu_s), with
-    c_si from eq. (13), k_mu1, k_mu2 from eq. (22), zeta_c from eq. (10)."""
-    ma = modal_analysis(params, mu)
+    c_si from eq. (13) under ``normalisation`` (:data:`brakelib.model.stability.NORMALISATIONS`),
+    k_mu1, k_mu2 from eq. (22), zeta_c from eq. (10). Velocities in m/s, omega in
+    rad/s. Raises ValueError (naming the parameters) where eq. (15) overflows."""
+    ma = modal_analysis(params, mu, normalisation)
     i = ma.unstable_mode
     kF = ma.k_F[i].real
     zc, k1, k2 = zeta_c(params), k_mu1(params), k_mu2(params)
-    balance = 2 * math.pi * (zc * params.V * ma.c_si / (kF * params.N) + k2) / (k1 - k2)
+    balance = check_finite("the balance of eq. (15)",
+                           2 * math.pi * (zc * params.V * ma.c_si / (kF * params.N) + k2) / (k1 - k2), params,
+                           ("m_a", "m_b", "k_a", "k_b", "c_a", "c_b", "k_H", "theta", "mu_s", "mu_k", "alpha_mu",
+                            "beta_mu", "theta_A", "N", "V"))
     omega = abs(math.sqrt(abs(ma.lam2[i].real)))
     if balance > 0:
         return LimitCycle(False, "effective damping is positive on the sliding branch: no squeal",

@@ -22,15 +22,17 @@ the paper's printed shortcuts p_2 = 1/conj(p_1), p_L1, p_L2 hold only for comple
 modes (stiffness coupling), where they coincide with these.
 
 Modal quantities eq. (12): m_i, k_i, c_i are the diagonals of p_L^T M p etc. Each
-decoupled mode m_i s^2 + c_i s + k_i = 0 has two roots s. With complex modes m_i is
-complex, so eq. (13)'s "Re(...) 2 m_i" needs a real mass: we define
+decoupled mode m_i s^2 + c_i s + k_i = 0 has two roots s; sigma_i = max Re(s) (1/s)
+does not depend on any normalisation and is checked against the eigenvalues of the
+full 4 x 4 system in the tests. With complex modes m_i is complex, so eq. (13)'s
+"Re(...) 2 m_i" needs a real mass: c_si = -2 m_si sigma_i, with m_si chosen by
+:data:`NORMALISATIONS` (see there for the three that eq. (7) allows and the evidence
+that chose the default, :data:`DEFAULT_NORMALISATION`).
 
-    c_si = -2 |m_i| max Re(s)
-
-which is c_i for an underdamped real mode with m_i > 0 (first line of eq. 13) and
-is the damping a mode of mass |m_i| must have to grow at the same rate. The rate
-sigma = max Re(s) (1/s) itself does not depend on the normalisation and is checked
-against the eigenvalues of the full 4 x 4 system in the tests.
+The arithmetic runs in small compiled kernels on plain floats (:func:`modal_kernel`,
+:func:`discriminant_kernel`); the functions here validate, call them once and return
+dataclasses. A quantity that overflows double precision raises ``ValueError`` naming
+the parameters of the equation, never a silent inf or NaN.
 """
 from __future__ import annotations
 
@@ -39,15 +41,173 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+from scipy.optimize import brentq
 
-from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 from brakelib.model.equations import first_order_matrix, linearise
+from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 from brakelib.model.presets import Params
 
-__all__ = ["spragging_factor", "discriminant", "modal_analysis", "ModalAnalysis", "effective_damping",
-           "EffectiveDamping", "full_eigenvalues", "hopf_mu", "eigen_scan", "EigenScan"]
+__all__ = ["NORMALISATIONS", "DEFAULT_NORMALISATION", "spragging_factor", "discriminant", "modal_analysis",
+           "ModalAnalysis", "effective_damping", "EffectiveDamping", "full_eigenvalues", "hopf_mu", "eigen_scan",
+           "EigenScan", "modal_kernel", "discriminant_kernel", "structural_vector", "normalisation_code",
+           "check_finite"]
+
+#: The real modal mass m_si in c_si = -2 m_si sigma_i (eq. 13) for complex modes, by
+#: name. Eq. (7) fixes the eigenvectors only up to a complex factor per mode, and
+#: eq. (21) is invariant only in the ratio m_i / k_Fi, which is complex under
+#: stiffness coupling (k_F1 = 1 in eq. 7's scaling). The three real masses it allows:
+#:
+#: - ``"modulus"``: m_si = |m_i| with eq. (7)'s scaling, the mass a mode must have to
+#:   grow at sigma_i with damping -c_si;
+#: - ``"real"``: m_si = Re(m_i), eq. (13) read literally ("Re(...) 2 m_i" with the
+#:   imaginary part of 2 m_i dropped);
+#: - ``"mass"``: mass-normalised eigenvectors (p_L^T M p = I, so m_i = 1 and
+#:   k_Fi -> k_Fi / m_i); eq. (21) with Re(k_Fi / m_i) then equals eq. (7)'s form with
+#:   m_si = Re(k_Fi) / Re(k_Fi / m_i), which is |m_1|^2 / Re(m_1) for the sprag mode.
+#:
+#: For real modes (viscous coupling) all three reduce to the first line of eq. (13),
+#: c_si = c_i, where m_i > 0 (|m_i| is kept for "modulus", as before).
+#:
+#: Evidence (Table 2, real brake at 10% damping, negative-sliding criterion,
+#: :func:`brakelib.design.suppression.table2_normalisations`): see
+#: :data:`DEFAULT_NORMALISATION`.
+NORMALISATIONS: tuple[str, ...] = ("modulus", "real", "mass")
+
+#: The normalisation used unless one is named: ``"modulus"``. Table 2 computed under
+#: each of :data:`NORMALISATIONS` (same 28 cells, no parameter tuned) puts the same
+#: or more of the paper's 20 printed entries within 10% under "modulus" than under
+#: the other two; the rows where they differ are listed by
+#: :func:`brakelib.design.suppression.table2_normalisations`.
+DEFAULT_NORMALISATION = "modulus"
+
+# Layout of the complex output vector of modal_kernel.
+(O_F, O_WA2, O_WB2, O_DELTA, O_LAM2, _O_LAM2B, O_P1, O_P2, O_PL1, O_PL2, O_M, _O_M2, O_K, _O_K2, O_C, _O_C2,
+ O_ROOTS, _R12, _R21, _R22, O_GROWTH, _O_G2, O_KF, _O_KF2, O_MS, _O_MS2, O_CS, _O_CS2, O_MODE) = range(29)
+NOUT = 29
+# Layout of the float vector of the structural parameters (structural_vector).
+S_MA, S_MB, S_KA, S_KB, S_CA, S_CB, S_KH, S_ST, S_CT, S_TN, S_DA = range(11)
+NSTRUCT = 11
+# Kernel status codes.
+OK, EXCEPTIONAL, NONFINITE = 0, 1, 2
+
+_NORM_CODES = {name: i for i, name in enumerate(NORMALISATIONS)}
+_STRUCT_FIELDS = ("m_a", "m_b", "k_a", "k_b", "c_a", "c_b", "k_H", "theta", "delta_a")
 
 
+def normalisation_code(normalisation: str) -> int:
+    """The kernel's integer code of a :data:`NORMALISATIONS` name (ValueError otherwise)."""
+    try:
+        return _NORM_CODES[normalisation]
+    except (KeyError, TypeError):
+        raise ValueError(f"normalisation={normalisation!r}: must be one of {', '.join(NORMALISATIONS)}") from None
+
+
+def structural_vector(params: Params) -> np.ndarray:
+    """The float64 vector of eq. (8)'s parameters that the kernels read (SI units):
+    m_a, m_b, k_a, k_b, c_a, c_b, k_H, sin(theta), cos(theta), tan(theta), delta_a."""
+    q = np.empty(NSTRUCT)
+    q[S_MA], q[S_MB], q[S_KA], q[S_KB] = params.m_a, params.m_b, params.k_a, params.k_b
+    q[S_CA], q[S_CB], q[S_KH] = params.c_a, params.c_b, params.k_H
+    q[S_ST], q[S_CT], q[S_TN] = math.sin(params.theta), math.cos(params.theta), math.tan(params.theta)
+    q[S_DA] = params.delta_a
+    return q
+
+
+def _involved(params: Params, names=_STRUCT_FIELDS) -> str:
+    return ", ".join(f"{k}={getattr(params, k):.6g}" for k in names)
+
+
+def check_finite(what: str, value: float, params: Params, names=_STRUCT_FIELDS) -> float:
+    """``value`` if finite, else ValueError saying that ``what`` overflows double
+    precision for the parameters ``names`` of ``params`` (with their values)."""
+    if not math.isfinite(value):
+        raise ValueError(f"{what} is not finite ({value!r}) for {_involved(params, names)}: "
+                         "these magnitudes overflow double precision")
+    return value
+
+
+# ---------------------------------------------------------------------------
+# compiled kernels (plain floats, no allocation)
+@njit(cache=True)
+def discriminant_kernel(q, mu):
+    """Delta of eq. (8), (rad/s)^4, from the structural vector ``q`` at friction ``mu``."""
+    s = q[S_ST]
+    f = s * s * (1.0 + q[S_DA] * mu / q[S_TN])
+    wa2 = (q[S_KA] + q[S_KH] * f) / q[S_MA]
+    wb2 = (q[S_KB] + q[S_KH]) / q[S_MB]
+    return (wa2 - wb2) ** 2 + 4.0 * f * q[S_KH] ** 2 / (q[S_MA] * q[S_MB])
+
+
+@njit(cache=True)
+def _real_mass(norm, coupled, m, kf):
+    """m_si of :data:`NORMALISATIONS` (code ``norm``) for a mode of modal mass ``m``."""
+    if norm == 0:
+        return abs(m)
+    if not coupled or norm == 1:
+        return m.real
+    return kf.real / (kf / m).real
+
+
+@njit(cache=True)
+def modal_kernel(q, mu, norm, out):
+    """Eqs. (7), (8), (12), (13) at friction ``mu`` into the complex vector ``out``
+    (layout O_*); ``norm`` a :func:`normalisation_code`. Returns OK, EXCEPTIONAL
+    (Delta = 0 or f = 0: modes not separable) or NONFINITE (an overflow)."""
+    ma, mb, kH = q[S_MA], q[S_MB], q[S_KH]
+    s = q[S_ST]
+    f = s * s * (1.0 + q[S_DA] * mu / q[S_TN])
+    K11 = q[S_KA] + kH * f
+    K12 = -kH * (s + q[S_DA] * mu * q[S_CT])
+    K21 = -kH * s
+    K22 = q[S_KB] + kH
+    wa2 = K11 / ma
+    wb2 = K22 / mb
+    delta = (wa2 - wb2) ** 2 + 4.0 * f * kH ** 2 / (ma * mb)
+    out[O_F], out[O_WA2], out[O_WB2], out[O_DELTA] = f, wa2, wb2, delta
+    if delta == 0.0 or f == 0.0:
+        return EXCEPTIONAL
+    if not (math.isfinite(delta) and math.isfinite(wa2) and math.isfinite(wb2)):
+        return NONFINITE
+    sq = complex(0.0, math.sqrt(-delta)) if delta < 0.0 else complex(math.sqrt(delta), 0.0)
+    lam1 = (wa2 + wb2 - sq) / 2.0
+    lam2 = (wa2 + wb2 + sq) / 2.0
+    p1 = (lam1 * ma - K11) / K12
+    p2 = (lam2 * mb - K22) / K21
+    pL1 = (lam1 * ma - K11) / K21
+    pL2 = (lam2 * mb - K22) / K12
+    out[O_LAM2], out[O_LAM2 + 1] = lam1, lam2
+    out[O_P1], out[O_P2], out[O_PL1], out[O_PL2] = p1, p2, pL1, pL2
+    # eq. (12): diagonals of p_L^T X p, mode 1 = columns [1, p_1], [1, p_L1]
+    out[O_M] = ma + pL1 * mb * p1
+    out[O_M + 1] = pL2 * ma * p2 + mb
+    out[O_K] = K11 + K12 * p1 + pL1 * (K21 + K22 * p1)
+    out[O_K + 1] = pL2 * (K11 * p2 + K12) + (K21 * p2 + K22)
+    out[O_C] = q[S_CA] + pL1 * q[S_CB] * p1
+    out[O_C + 1] = pL2 * q[S_CA] * p2 + q[S_CB]
+    coupled = delta < 0.0
+    out[O_KF] = 1.0
+    kf2 = pL2 * p2
+    out[O_KF + 1] = kf2 if coupled else kf2.real
+    for i in range(2):
+        m, c, k = out[O_M + i], out[O_C + i], out[O_K + i]
+        disc = cmath.sqrt(c * c - 4.0 * m * k)
+        r1 = (-c + disc) / (2.0 * m)
+        r2 = (-c - disc) / (2.0 * m)
+        out[O_ROOTS + 2 * i], out[O_ROOTS + 2 * i + 1] = r1, r2
+        g = max(r1.real, r2.real)
+        out[O_GROWTH + i] = g
+        ms = _real_mass(norm, coupled, m, out[O_KF + i])
+        out[O_MS + i] = ms
+        out[O_CS + i] = -2.0 * ms * g
+    out[O_MODE] = 0.0 if coupled or out[O_GROWTH].real >= out[O_GROWTH + 1].real else 1.0
+    for j in range(NOUT):
+        if not (math.isfinite(out[j].real) and math.isfinite(out[j].imag)):
+            return NONFINITE
+    return OK
+
+
+# ---------------------------------------------------------------------------
 def spragging_factor(params: Params, mu: float | None = None) -> float:
     """f(mu, theta) = sin^2(theta) (1 + delta_a mu / tan(theta)) of eq. (8), dimensionless.
     Negative exactly when Spurr's spragging condition tan(theta) < -delta_a mu holds."""
@@ -57,11 +217,11 @@ def spragging_factor(params: Params, mu: float | None = None) -> float:
 
 
 def discriminant(params: Params, mu: float | None = None) -> float:
-    """Delta of eq. (8), (rad/s)^4: negative means stiffness mode coupling."""
-    f = spragging_factor(params, mu)
-    wa2 = (params.k_a + params.k_H * f) / params.m_a
-    wb2 = (params.k_b + params.k_H) / params.m_b
-    return (wa2 - wb2) ** 2 + 4.0 * f * params.k_H**2 / (params.m_a * params.m_b)
+    """Delta of eq. (8), (rad/s)^4: negative means stiffness mode coupling.
+    Raises ValueError where it overflows double precision."""
+    mu = params.mu_s if mu is None else float(mu)
+    return check_finite(f"Delta of eq. (8) at mu={mu:.6g}", float(discriminant_kernel(structural_vector(params), mu)),
+                        params)
 
 
 @dataclass(frozen=True)
@@ -72,12 +232,14 @@ class ModalAnalysis:
     2 x 2 right/left eigenvector matrices of eq. (7), ``m``, ``k``, ``c`` the modal
     mass (kg), stiffness (N/m) and damping (N s/m) of eq. (12) (complex arrays),
     ``roots`` the two roots s (1/s) of each decoupled mode, ``growth_rate`` sigma_i =
-    max Re(s) (1/s), ``c_s`` c_si of eq. (13) (N s/m), ``k_F`` the friction
-    participation factors of eq. (11) (k_F1 = 1, k_F2 = p_L2 p_2), ``coupling``
-    "viscous" (Delta > 0) or "stiffness" (Delta < 0), ``unstable_mode`` the mode the
-    criteria use (0 or 1): under stiffness coupling the two complex modes are
-    twins with the same growth rate, and mode 1 (the sprag mode, k_F1 = 1, on which
-    friction acts directly) is used; under viscous coupling, the least stable mode.
+    max Re(s) (1/s), ``m_s`` the real modal mass m_si of ``normalisation`` (kg, see
+    :data:`NORMALISATIONS`), ``c_s`` c_si = -2 m_si sigma_i of eq. (13) (N s/m),
+    ``k_F`` the friction participation factors of eq. (11) (k_F1 = 1, k_F2 = p_L2
+    p_2), ``coupling`` "viscous" (Delta > 0) or "stiffness" (Delta < 0),
+    ``unstable_mode`` the mode the criteria use (0 or 1): under stiffness coupling
+    the two complex modes are twins with the same growth rate, and mode 1 (the sprag
+    mode, k_F1 = 1, on which friction acts directly) is used; under viscous
+    coupling, the least stable mode.
     """
 
     mu: float
@@ -97,6 +259,8 @@ class ModalAnalysis:
     c_s: np.ndarray
     k_F: np.ndarray
     unstable_mode: int
+    m_s: np.ndarray
+    normalisation: str
 
     @property
     def c_si(self) -> float:
@@ -109,43 +273,35 @@ class ModalAnalysis:
         return float(self.growth_rate[self.unstable_mode])
 
 
-def modal_analysis(params: Params, mu: float | None = None) -> ModalAnalysis:
-    """Eqs. (7), (8), (12), (13) at friction coefficient ``mu`` (default mu_s).
+def _raise_for_status(status: int, params: Params, mu: float) -> None:
+    if status == EXCEPTIONAL:
+        raise ValueError(f"mu={mu!r}: exceptional point (Delta = 0 or f = 0), modes not separable")
+    if status == NONFINITE:
+        check_finite(f"the modal analysis of eqs. (8), (12), (13) at mu={mu:.6g}", math.inf, params)
+
+
+def modal_analysis(params: Params, mu: float | None = None,
+                   normalisation: str = DEFAULT_NORMALISATION) -> ModalAnalysis:
+    """Eqs. (7), (8), (12), (13) at friction coefficient ``mu`` (default mu_s), with
+    c_si under ``normalisation`` (:data:`NORMALISATIONS`).
 
     Raises ``ValueError`` at the exceptional points where the undamped modes merge
-    (Delta = 0 exactly, the eigenvectors are not independent) or where f = 0.
+    (Delta = 0 exactly, the eigenvectors are not independent) or where f = 0, and
+    where a quantity overflows double precision (naming the parameters).
     """
     mu = params.mu_s if mu is None else float(mu)
-    lin = linearise(params, mu_value=mu)
-    K, M, C = lin.K, lin.M, lin.C_structural
-    f = spragging_factor(params, mu)
-    wa2 = K[0, 0] / params.m_a
-    wb2 = K[1, 1] / params.m_b
-    Delta = (wa2 - wb2) ** 2 + 4.0 * f * params.k_H**2 / (params.m_a * params.m_b)
-    if Delta == 0.0 or f == 0.0:
-        raise ValueError(f"mu={mu!r}: exceptional point (Delta = 0 or f = 0), modes not separable")
-    sq = cmath.sqrt(Delta)
-    lam2 = np.array([(wa2 + wb2 - sq) / 2.0, (wa2 + wb2 + sq) / 2.0], dtype=complex)
-    p1 = (lam2[0] * params.m_a - K[0, 0]) / K[0, 1]
-    p2 = (lam2[1] * params.m_b - K[1, 1]) / K[1, 0]
-    pL1 = (lam2[0] * params.m_a - K[0, 0]) / K[1, 0]
-    pL2 = (lam2[1] * params.m_b - K[1, 1]) / K[0, 1]
-    P = np.array([[1.0, p2], [p1, 1.0]], dtype=complex)
-    PL = np.array([[1.0, pL2], [pL1, 1.0]], dtype=complex)
-    m = np.diag(PL.T @ M @ P).copy()
-    k = np.diag(PL.T @ K @ P).copy()
-    c = np.diag(PL.T @ C @ P).copy()
-    roots = np.empty((2, 2), dtype=complex)
-    for i in range(2):
-        disc = cmath.sqrt(c[i] ** 2 - 4.0 * m[i] * k[i])
-        roots[i] = [(-c[i] + disc) / (2 * m[i]), (-c[i] - disc) / (2 * m[i])]
-    growth = roots.real.max(axis=1)
-    c_s = -2.0 * np.abs(m) * growth
-    k_F = np.array([1.0, (pL2 * p2).real if Delta > 0 else pL2 * p2], dtype=complex)
+    out = np.empty(NOUT, dtype=complex)
+    _raise_for_status(modal_kernel(structural_vector(params), mu, normalisation_code(normalisation), out),
+                      params, mu)
+    delta = out[O_DELTA].real
     return ModalAnalysis(
-        mu=mu, f=f, omega_a2=wa2, omega_b2=wb2, Delta=Delta, coupling="stiffness" if Delta < 0 else "viscous",
-        lam2=lam2, p=P, p_L=PL, m=m, k=k, c=c, roots=roots, growth_rate=growth, c_s=c_s, k_F=k_F,
-        unstable_mode=0 if Delta < 0 else int(np.argmax(growth)),
+        mu=mu, f=out[O_F].real, omega_a2=out[O_WA2].real, omega_b2=out[O_WB2].real, Delta=delta,
+        coupling="stiffness" if delta < 0 else "viscous", lam2=out[O_LAM2:O_LAM2 + 2].copy(),
+        p=np.array([[1.0, out[O_P2]], [out[O_P1], 1.0]]), p_L=np.array([[1.0, out[O_PL2]], [out[O_PL1], 1.0]]),
+        m=out[O_M:O_M + 2].copy(), k=out[O_K:O_K + 2].copy(), c=out[O_C:O_C + 2].copy(),
+        roots=out[O_ROOTS:O_ROOTS + 4].reshape(2, 2).copy(), growth_rate=out[O_GROWTH:O_GROWTH + 2].real.copy(),
+        c_s=out[O_CS:O_CS + 2].real.copy(), k_F=out[O_KF:O_KF + 2].copy(), unstable_mode=int(out[O_MODE].real),
+        m_s=out[O_MS:O_MS + 2].real.copy(), normalisation=normalisation,
     )
 
 
@@ -177,16 +333,21 @@ class EffectiveDamping:
     squeal: bool
 
 
-def effective_damping(params: Params, mu: float | None = None) -> EffectiveDamping:
-    """Eqs. (11) and (14) with k_mu1, k_mu2 from eq. (22) and zeta_c from eq. (10)."""
-    ma = modal_analysis(params, mu)
-    i = ma.unstable_mode
-    kF = ma.k_F[i].real
-    scale = kF * params.N / (zeta_c(params) * params.V)
-    s1 = k_mu1(params) * scale
-    s2 = k_mu2(params) * scale
-    return EffectiveDamping(c_si=ma.c_si, slope_stick=s1, slope_sliding=s2, c_eff_stick=ma.c_si + s1,
-                            c_eff_sliding=ma.c_si + s2, squeal=bool(ma.c_si + s2 < 0))
+def effective_damping(params: Params, mu: float | None = None,
+                      normalisation: str = DEFAULT_NORMALISATION) -> EffectiveDamping:
+    """Eqs. (11) and (14) with k_mu1, k_mu2 from eq. (22) and zeta_c from eq. (10), N s/m.
+    Raises ValueError where a term overflows double precision (naming the parameters)."""
+    ma = modal_analysis(params, mu, normalisation)
+    kF = ma.k_F[ma.unstable_mode].real
+    names = _STRUCT_FIELDS + ("mu_s", "mu_k", "alpha_mu", "beta_mu", "theta_A", "N", "V")
+    scale = check_finite("the friction-slope damping k_F N / (zeta_c V) of eq. (11)",
+                         kF * params.N / (zeta_c(params) * params.V), params, names)
+    s1 = check_finite("the stick-branch damping of eq. (11)", k_mu1(params) * scale, params, names)
+    s2 = check_finite("the sliding-branch damping of eq. (11)", k_mu2(params) * scale, params, names)
+    c1 = check_finite("c_eff (stick) of eq. (11)", ma.c_si + s1, params, names)
+    c2 = check_finite("c_eff (sliding) of eq. (11)", ma.c_si + s2, params, names)
+    return EffectiveDamping(c_si=ma.c_si, slope_stick=s1, slope_sliding=s2, c_eff_stick=c1, c_eff_sliding=c2,
+                            squeal=bool(c2 < 0))
 
 
 def hopf_mu(params: Params, mu_lo: float = 0.0, mu_hi: float = 5.0, friction_slope: bool = False,
@@ -196,7 +357,6 @@ def hopf_mu(params: Params, mu_lo: float = 0.0, mu_hi: float = 5.0, friction_slo
     section 3.1. With ``friction_slope`` the falling-friction damping at the
     equilibrium is included (eq. 14), else structural damping only (c_si = 0).
     Returns None if stable over [mu_lo, mu_hi]."""
-    from scipy.optimize import brentq
 
     def rate(m: float) -> float:
         return float(full_eigenvalues(params, m, friction_slope=friction_slope)[0].real)
@@ -228,14 +388,14 @@ class EigenScan:
     coupling: list
 
 
-def eigen_scan(params: Params, mus) -> EigenScan:
+def eigen_scan(params: Params, mus, normalisation: str = DEFAULT_NORMALISATION) -> EigenScan:
     """Evaluate :func:`modal_analysis`, :func:`effective_damping` and
     :func:`full_eigenvalues` on a grid of friction coefficients (mu_s set to each)."""
     mus = np.asarray(mus, dtype=float)
     sig, om, ev, dl, cs, ce, cp = [], [], [], [], [], [], []
     for m in mus:
         pm = params.replace(mu_s=float(m))
-        ma = modal_analysis(pm)
+        ma = modal_analysis(pm, normalisation=normalisation)
         i = ma.unstable_mode
         r = ma.roots[i][np.argmax(ma.roots[i].real)]
         sig.append(r.real)
@@ -243,7 +403,7 @@ def eigen_scan(params: Params, mus) -> EigenScan:
         ev.append(full_eigenvalues(pm))
         dl.append(ma.Delta)
         cs.append(ma.c_si)
-        ce.append(effective_damping(pm).c_eff_sliding if pm.theta_A > 0 else ma.c_si)
+        ce.append(effective_damping(pm, normalisation=normalisation).c_eff_sliding if pm.theta_A > 0 else ma.c_si)
         cp.append(ma.coupling)
     return EigenScan(mu=mus, sigma_closed=np.array(sig), omega_closed=np.array(om), eig=np.array(ev),
                      Delta=np.array(dl), c_si=np.array(cs), c_eff=np.array(ce), coupling=cp)
