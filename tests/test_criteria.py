@@ -6,6 +6,7 @@ a grid scan and ``scipy.optimize.brentq``; eq. (21)'s right side is re-typed.
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -293,3 +294,119 @@ def test_criteria_summary_theta_A_zero():
     s = cr.criteria_summary(presets.fundamental("table"))
     assert s["k_mu2"] is None and s["c_eff"] is None
     assert s["mu_crit_stiffness"] == pytest.approx(cr.mu_crit_stiffness(presets.fundamental()).value)
+
+
+# ---------------------------------------------------------------------------
+# the compiled eq. (21) root against scipy's brentq on a numpy path
+def balance_numpy(p, mu, k2_fixed=None, normalisation="real"):
+    """Eq. (21)'s balance with the modal quantities from numpy matrices (eqs. 7, 12),
+    the decoupled roots from numpy.roots and the friction slopes re-typed from eq. (5)."""
+    s, c, d, kh = math.sin(p.theta), math.cos(p.theta), p.delta_a, p.k_H
+    f = s * s * (1 + d * mu / math.tan(p.theta))
+    M, C = np.diag([p.m_a, p.m_b]), np.diag([p.c_a, p.c_b])
+    K = np.array([[p.k_a + kh * f, -kh * (s + d * mu * c)], [-kh * s, p.k_b + kh]])
+    w, vr = np.linalg.eig(np.linalg.solve(M, K))
+    i = int(np.argmin(w.imag)) if abs(w[0].imag) > 0 else int(np.argmax(w.real))  # mode 1: the -sqrt(Delta) root
+    x = vr[:, i] / vr[0, i]  # unit y_a component (eq. 7)
+    xl = np.array([1.0, (w[i] * p.m_a - K[0, 0]) / K[1, 0]])  # p_L^T K = lambda^2 p_L^T M, first column
+    assert np.abs(xl @ K - w[i] * (xl @ M)).max() <= 1e-9 * np.abs(K).max()
+    m, k, cc = xl @ M @ x, xl @ K @ x, xl @ C @ x
+    sigma = np.roots([m, cc, k]).real.max()
+    ms = {"modulus": abs(m), "real": m.real}[normalisation]
+    zc = zeta_c(p)
+    mu_p = lambda z: mu * np.tanh(p.alpha_mu * z) * (p.mu_k + (1 - p.mu_k) / np.cosh(p.beta_mu * z))  # noqa: E731
+    k1 = mu_p(zc)
+    k2 = (mu_p(2 * p.theta_A) - mu) * zc / (2 * p.theta_A) if k2_fixed is None else k2_fixed
+    xc = math.acos(1 - zc * p.V / p.V_c)
+    return -2 * ms * sigma - p.N * ((math.sin(2 * xc) - 2 * xc) * (k1 - k2) / (2 * math.pi) - k2) / (zc * p.V)
+
+
+@pytest.mark.parametrize("normalisation", ["modulus", "real"])
+@pytest.mark.parametrize("damping,hold", [(0.1, True), (0.1, False), (0.5, True), (1.0, False)])
+def test_compiled_root_matches_scipy_brentq_on_numpy_path(normalisation, damping, hold):
+    p = presets.real().with_damping(damping)
+    k2 = k_mu2(p) if hold else None
+    c = cr.mu_crit_negative_sliding(p, hold_k_mu2=hold, normalisation=normalisation)
+    onset = first_root(lambda m: delta_ref(p, m))
+    grid = np.linspace(onset * (1 + 1e-9) + 1e-12, cr.MU_MAX, 400)
+    vals = [balance_numpy(p, m, k2, normalisation) for m in grid[:40]]
+    j = next(j for j in range(39) if np.sign(vals[j]) != np.sign(vals[j + 1]))
+    ref = brentq(lambda m: balance_numpy(p, m, k2, normalisation), grid[j], grid[j + 1], xtol=1e-14, rtol=1e-14)
+    assert c.exists and abs(c.value - ref) <= 1e-10 * ref, (c.value, ref)
+    # and the library's balance agrees with the numpy path pointwise
+    scale = p.N / (zeta_c(p) * p.V)
+    for m in (grid[2], ref, 0.9):
+        got = cr.negative_sliding_balance(p, m, k2, normalisation=normalisation)
+        assert got == pytest.approx(balance_numpy(p, m, k2, normalisation), rel=1e-9, abs=1e-9 * scale)
+
+
+def test_brent_kernel_is_scipys_brentq():
+    """Same bracket, same tolerances: the compiled Brent step sequence gives scipy's root."""
+    rng = np.random.default_rng(21)
+    for p in perturbed(rng, presets.real(), 6):
+        q = cr._eq21_vector(p, zeta_c(p), lc.negative_sliding_phase(p), None, "real") if p.V_c > zeta_c(p) * p.V \
+            else None
+        s_onset = cr.mu_crit_stiffness_numeric(p).value
+        qd = st.structural_vector(p)
+        w = np.empty(st.NOUT, complex)
+        a, b = s_onset * 0.5, min(s_onset * 1.7, 4.9)
+        r, status = cr.brent_kernel(cr.F_DELTA, qd, w, a, b, 1e-14, 4 * np.finfo(float).eps, 100)
+        assert status == st.OK
+        assert r == brentq(lambda m: st.discriminant_kernel(qd, m), a, b, xtol=1e-14)
+        if q is not None and cr.mu_crit_negative_sliding(p).exists:
+            m0 = cr.mu_crit_negative_sliding(p).value
+            lo, hi = m0 * 0.97, m0 * 1.05
+            if (cr.negative_sliding_balance(p, lo) > 0) != (cr.negative_sliding_balance(p, hi) > 0):
+                r, status = cr.brent_kernel(cr.F_BALANCE, q, w, lo, hi, 1e-13, 1e-13, 100)
+                assert r == brentq(lambda m: cr.negative_sliding_balance(p, m), lo, hi, xtol=1e-13, rtol=1e-13)
+
+
+# ---------------------------------------------------------------------------
+# no non-finite value is ever returned silently
+HOSTILE = ["beta_mu=1e-308", "V=1e-308", "alpha_mu=1e308", "k_H=1e308", "m_a=1e-308", "m_b=1e308", "k_a=1e308",
+           "N=1e308", "c_a=1e308", "theta_A=1e-308", "mu_s=1e308", "alpha_mu=1e-308", "beta_mu=1e308", "k_b=1e308",
+           "c_b=1e308", "m_b=1e-308"]
+
+
+@pytest.mark.parametrize("setting", HOSTILE)
+def test_criteria_summary_has_a_value_or_a_reason(setting):
+    k, v = setting.split("=")
+    p = presets.real().replace(**{k: float(v)})
+    s = cr.criteria_summary(p)
+    keys = [k for k in s if not k.endswith("_reason")]
+    assert set(s) == set(keys) | {k + "_reason" for k in keys}
+    for key in keys:
+        val = s[key]
+        if val is None:
+            assert s[key + "_reason"], key
+        elif isinstance(val, float):
+            assert math.isfinite(val), (key, val)
+    json.dumps(s, allow_nan=False)  # nothing non-finite to write
+
+
+def test_criteria_summary_reasons_name_the_parameters():
+    s = cr.criteria_summary(presets.real().replace(k_H=1e308))
+    assert s["Delta"] is None and "k_H=1e+308" in s["Delta_reason"] and "overflow" in s["Delta_reason"]
+    s = cr.criteria_summary(presets.real().replace(beta_mu=1e-308))
+    assert s["zeta_c"] is None and "beta_mu=1e-308" in s["zeta_c_reason"]
+    assert s["k_mu2"] is None and s["c_eff"] is None and s["mu_crit_negative_sliding"] is None
+    s = cr.criteria_summary(presets.real().replace(V=1e-308))
+    assert s["c_eff"] is None and "V=1e-308" in s["c_eff_reason"]
+    assert s["mu_crit_stiffness"] == pytest.approx(0.3312, abs=1e-4)  # unaffected entries stay
+
+
+@pytest.mark.parametrize("setting", ["beta_mu=1e-308", "V=1e-308", "alpha_mu=1e308", "k_H=1e308"])
+def test_cli_criteria_prints_no_non_finite_value(capsys, setting):
+    from brakelib.cli import main
+
+    assert main(["criteria", "--preset", "real", "--set", setting]) == 0
+    out = capsys.readouterr().out.lower()
+    assert " inf" not in out and "nan" not in out and "traceback" not in out
+    assert "overflow" in out
+
+
+def test_eq21_overflow_is_an_error_naming_the_parameters():
+    with pytest.raises(ValueError, match="k_a=1e\\+308"):
+        cr.negative_sliding_balance(presets.real().replace(k_a=1e308), 0.5)
+    with pytest.raises(ValueError, match="m_a=1e-308"):
+        cr.mu_crit_stiffness_numeric(presets.real().replace(m_a=1e-308))

@@ -217,3 +217,20 @@ def test_bilinear_approximates_eq5_near_the_peak():
         assert law(law.zeta_c) == pytest.approx(fr.mu(law.zeta_c, p), rel=1e-15)
         z = np.linspace(0.05, 0.95, 19) * law.zeta_c
         assert np.all(fr.mu(z, p) >= law(z))
+
+
+@pytest.mark.parametrize("change,names", [({"alpha_mu": 1e308}, "alpha_mu=1e\\+308"), ({"beta_mu": 1e-308}, "beta_mu=1e-308"),
+                                          ({"alpha_mu": 1e-308}, "alpha_mu=1e-308")])
+def test_zeta_c_overflow_is_an_error_naming_the_parameters(change, names):
+    p = presets.real().replace(**change)
+    with pytest.raises(ValueError, match=names):
+        fr.zeta_c(p)
+    with pytest.raises(ValueError, match="zeta_c"):
+        fr.k_mu1(p)
+
+
+def test_k_mu2_overflow_is_an_error():
+    p = presets.real().replace(mu_s=1e308, theta_A=1e-300)
+    with pytest.raises(ValueError, match="k_mu2 .*theta_A=1e-300"):
+        fr.k_mu2(p)
+    assert math.isfinite(fr.k_mu2(presets.real().replace(theta_A=1e-308)))  # large but finite: returned

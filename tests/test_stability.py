@@ -240,7 +240,11 @@ def test_c_si_eq13(name):
     p = presets.preset(name)
     for mu in MUS:
         ma = st.modal_analysis(p, mu)
-        assert ma.c_si == pytest.approx(-2 * abs(ma.m[ma.unstable_mode]) * ma.sigma, rel=1e-14)
+        i = ma.unstable_mode
+        assert ma.normalisation == st.DEFAULT_NORMALISATION
+        assert ma.c_si == pytest.approx(-2 * ma.m_s[i] * ma.sigma, rel=1e-14)
+        assert ma.m_s[i] == pytest.approx(ma.m[i].real, rel=1e-14)  # the default, "real"
+        assert st.modal_analysis(p, mu, "modulus").c_si == pytest.approx(-2 * abs(ma.m[i]) * ma.sigma, rel=1e-14)
         if ma.coupling == "viscous":
             # first line of eq. (13): c_si = c_i for real, underdamped modes with m_i > 0
             assert np.all(ma.m.real > 0)
@@ -292,3 +296,94 @@ def test_effective_damping_section_3_1_numbers():
     assert e.squeal  # stiffness coupling and falling friction: squeal
     assert not st.effective_damping(presets.fundamental(theta_A="kmu2")).squeal  # mu_s = 0.5: stable
     assert st.effective_damping(presets.real()).squeal
+
+
+# ---------------------------------------------------------------------------
+# the compiled kernel against the former numpy implementation, and the normalisations
+def modal_reference(p, mu):
+    """Eqs. (7), (8), (12), (13) with numpy matrices, as brakelib computed them before
+    the compiled kernel (c_si with |m_i|)."""
+    M, C, K = MCK(p, mu)
+    f = math.sin(p.theta) ** 2 * (1 + p.delta_a * mu / math.tan(p.theta))
+    wa2, wb2 = K[0, 0] / p.m_a, K[1, 1] / p.m_b
+    Delta = (wa2 - wb2) ** 2 + 4.0 * f * p.k_H ** 2 / (p.m_a * p.m_b)
+    sq = np.sqrt(complex(Delta))
+    lam2 = np.array([(wa2 + wb2 - sq) / 2.0, (wa2 + wb2 + sq) / 2.0])
+    p1 = (lam2[0] * p.m_a - K[0, 0]) / K[0, 1]
+    p2 = (lam2[1] * p.m_b - K[1, 1]) / K[1, 0]
+    pL1 = (lam2[0] * p.m_a - K[0, 0]) / K[1, 0]
+    pL2 = (lam2[1] * p.m_b - K[1, 1]) / K[0, 1]
+    P = np.array([[1.0, p2], [p1, 1.0]])
+    PL = np.array([[1.0, pL2], [pL1, 1.0]])
+    m, k, c = (np.diag(PL.T @ X @ P) for X in (M, K, C))
+    roots = np.array([np.roots([m[i], c[i], k[i]]) for i in range(2)])
+    growth = roots.real.max(axis=1)
+    kF = np.array([1.0, pL2 * p2 if Delta < 0 else (pL2 * p2).real])
+    return dict(Delta=Delta, lam2=lam2, p=P, p_L=PL, m=m, k=k, c=c, growth_rate=growth,
+                c_s=-2 * np.abs(m) * growth, k_F=kF, unstable_mode=0 if Delta < 0 else int(np.argmax(growth)))
+
+
+@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("mu", MUS + [2.0])
+def test_compiled_modal_analysis_matches_numpy_reference(name, mu):
+    p = presets.preset(name)
+    ma = st.modal_analysis(p, mu, "modulus")
+    ref = modal_reference(p, mu)
+    assert ma.unstable_mode == ref["unstable_mode"]
+    assert ma.Delta == pytest.approx(ref["Delta"], rel=1e-12)
+    for key in ("lam2", "p", "p_L", "m", "k", "c", "growth_rate", "c_s", "k_F"):
+        got, want = np.asarray(getattr(ma, key)), np.asarray(ref[key])
+        assert np.abs(got - want).max() <= 1e-9 * np.abs(want).max(), key
+    # the roots of each decoupled mode (numpy.roots as the reference)
+    for i in range(2):
+        assert_same_set(ma.roots[i], np.roots([ma.m[i], ma.c[i], ma.k[i]]), 1e-9 * np.abs(ma.roots[i]).max())
+
+
+@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("mu", [0.6, 0.8, 1.2])
+def test_normalisations_of_the_modal_mass(name, mu):
+    """|m_i|, Re(m_i), and mass-normalised eigenvectors (scaled here independently so
+    that p_L^T M p = I): eq. (21) depends on c_si / Re(k_Fi), which for the
+    mass-normalised vectors is -2 sigma / Re(k_Fi / m_i)."""
+    p = presets.preset(name)
+    by = {n: st.modal_analysis(p, mu, n) for n in st.NORMALISATIONS}
+    base = by["modulus"]
+    assert base.coupling == "stiffness"
+    for n, ma in by.items():
+        np.testing.assert_array_equal(ma.growth_rate, base.growth_rate)  # sigma does not depend on it
+        assert ma.normalisation == n
+    np.testing.assert_allclose(by["modulus"].m_s, np.abs(base.m), rtol=1e-15)
+    np.testing.assert_allclose(by["real"].m_s, base.m.real, rtol=1e-15)
+    M, C, K = MCK(p, mu)
+    P, PL = base.p.copy(), base.p_L.copy()
+    for i in range(2):
+        P[:, i] /= np.sqrt(base.m[i])
+        PL[:, i] /= np.sqrt(base.m[i])
+    np.testing.assert_allclose(PL.T @ M @ P, np.eye(2), atol=1e-12)
+    kF = PL[0, :] * P[0, :]  # friction acts on y_a and is driven by dy_a/dt
+    for i in range(2):
+        want = -2 * base.growth_rate[i] / kF[i].real
+        got = by["mass"].c_s[i] / by["mass"].k_F[i].real
+        assert got == pytest.approx(want, rel=1e-12)
+
+
+def test_bad_normalisation_name():
+    with pytest.raises(ValueError, match="normalisation='abs'.*modulus, real, mass"):
+        st.modal_analysis(presets.real(), normalisation="abs")
+
+
+@pytest.mark.parametrize("change,names", [({"k_H": 1e308}, "k_H="), ({"k_a": 1e308}, "k_a="),
+                                          ({"m_a": 1e-308}, "m_a="), ({"mu_s": 1e308}, "theta=")])
+def test_overflow_is_an_error_naming_the_parameters(change, names):
+    p = presets.real().replace(**change)
+    with pytest.raises(ValueError, match=names) as ei:
+        st.modal_analysis(p)
+    assert "overflow" in str(ei.value)
+
+
+@pytest.mark.parametrize("change", [{"V": 1e-308}, {"N": 1e308}, {"theta_A": 1e-308}])
+def test_effective_damping_overflow_names_the_parameters(change):
+    p = presets.real().replace(**change)
+    with pytest.raises(ValueError, match=f"{next(iter(change))}=") as ei:
+        st.effective_damping(p)
+    assert "overflow" in str(ei.value)

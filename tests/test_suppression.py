@@ -11,10 +11,32 @@ from brakelib.cli import main
 from brakelib.model.criteria import mu_crit_negative_sliding
 from brakelib.model.friction import k_mu2, zeta_c
 from brakelib.model.presets import real
-from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, design_margin, mu_crit_of, required_change,
-                                         smallest_combined_change, suppression_table)
+from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, SearchSettings, design_margin, mu_crit_of,
+                                         required_change, smallest_combined_change, suppression_table,
+                                         table2_normalisations)
+from brakelib.model.stability import DEFAULT_NORMALISATION, NORMALISATIONS
 
 NS = "negative-sliding"
+
+# Table 2 (negative sliding, real brake at 10% damping, book settings) recorded from the Python
+# implementation of commit 09f5e80, before the compiled kernels; c_si then used |m_i| ("modulus").
+RECORDED_TABLE2 = {
+    'm_a': (-62.70206745312904, 29.80080582182922, 'root', 'root'),
+    'm_b': (-22.923450356574268, 168.9308801376002, 'root', 'root'),
+    'k_a': (-24.392188414468468, 90.878254658952, 'root', 'root'),
+    'k_b': (None, 32.70352972631878, 'none', 'root'),
+    'c_a': (None, 6014.184534804808, 'none', 'root'),
+    'c_b': (None, 7204.608890598408, 'none', 'root'),
+    'k_H': (-77.76107504975272, 2784.1434033757446, 'root', 'root'),
+    'p': (-95.0543021705727, 83082.83171235875, 'root', 'root'),
+    'theta': (-97.99939279787868, 157.3653870341945, 'root', 'root'),
+    'zeta_c': (None, 1234.5434958091887, 'none', 'vanishes'),
+    'k_mu2': (-906990.9456431915, None, 'root', 'none'),
+    'theta_A': (-92.51921364006547, None, 'vanishes', 'none'),
+    'V': (-98.83597147649678, None, 'jump', 'none'),
+    'N': (None, 8490.854775273687, 'none', 'jump'),
+}
+RECORDED_NOMINAL = 0.3323781274408944
 
 
 @pytest.fixture(scope="module")
@@ -160,3 +182,64 @@ def test_cli_bad_input_exit_2(capsys, argv, option):
     assert rc == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and option in err[0]
+
+
+# ---------------------------------------------------------------------------
+# the compiled path reproduces the former Python implementation
+@pytest.fixture(scope="module")
+def table_modulus(nominal):
+    return suppression_table(nominal, normalisation="modulus")
+
+
+def test_table2_identical_to_the_recorded_python_implementation(table_modulus):
+    t = table_modulus
+    assert t.mu_crit_nominal == pytest.approx(RECORDED_NOMINAL, rel=1e-12)
+    assert f"{t.mu_crit_nominal:.4f}" == f"{RECORDED_NOMINAL:.4f}"
+    assert [r.parameter for r in t.rows] == list(RECORDED_TABLE2)
+    for r in t.rows:
+        dec, inc, kdec, kinc = RECORDED_TABLE2[r.parameter]
+        assert (r.decrease.kind, r.increase.kind) == (kdec, kinc), r.parameter
+        for got, want in ((r.decrease_pct, dec), (r.increase_pct, inc)):
+            assert (got is None) == (want is None), r.parameter
+            if want is not None:
+                assert f"{got:+.1f}%" == f"{want:+.1f}%"  # the digits the book prints
+                assert got == pytest.approx(want, rel=1e-9), r.parameter
+    assert "(c_si: modulus)" in t.text()
+
+
+def test_normalisations_side_by_side(nominal, table_modulus):
+    cmp = table2_normalisations(nominal)
+    assert cmp.normalisations == NORMALISATIONS
+    assert len(cmp.cells) == 28 and {c.direction for c in cmp.cells} == {"decrease", "increase"}
+    for c in cmp.cells:
+        assert c.paper == PAPER_TABLE2[c.parameter][0 if c.direction == "decrease" else 1]
+        for n in NORMALISATIONS:
+            row = next(r for r in cmp.tables[n].rows if r.parameter == c.parameter)
+            ours = row.decrease_pct if c.direction == "decrease" else row.increase_pct
+            assert c.ours[n] == ours
+            if ours is None or c.paper is None:
+                assert c.rel_diff[n] is None
+            else:
+                assert c.rel_diff[n] == pytest.approx(abs(ours - c.paper) / abs(c.paper), rel=1e-12)
+    # the "modulus" column is the table computed directly
+    assert [r.decrease_pct for r in cmp.tables["modulus"].rows] == [r.decrease_pct for r in table_modulus.rows]
+    s = cmp.summary()
+    # the notebook's count (cells not blank on both sides, within 10%) under "modulus"
+    hits = sum(c.within("modulus") for c in cmp.cells)
+    assert s["modulus"]["within_10pct"] == hits and s["modulus"]["compared"] == 20
+    # the documented decision: the default is the normalisation with the most cells within 10%
+    # and the most cells closest to the paper
+    best = max(NORMALISATIONS, key=lambda n: (s[n]["within_10pct"], s[n]["closest"]))
+    assert best == DEFAULT_NORMALISATION
+    assert "k_H" in cmp.differing_rows() and "theta_A" not in cmp.differing_rows()
+    assert all(n in cmp.text() for n in NORMALISATIONS)
+
+
+def test_search_settings_validate():
+    SearchSettings()
+    for bad in ({"target": 0}, {"criterion": "x"}, {"no_negative_sliding": "maybe"}, {"normalisation": "abs"},
+                {"max_factor": 1.0}, {"min_factor": 0.0}, {"per_decade": 0}, {"n_grid": 1}):
+        with pytest.raises(ValueError, match=next(iter(bad)).split("_")[0]):
+            SearchSettings(**bad)
+    with pytest.raises(ValueError, match="no_negative_sliding"):
+        mu_crit_of(real(), None, NS, no_negative_sliding="maybe")

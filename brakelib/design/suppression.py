@@ -550,7 +550,7 @@ class Table2Comparison:
     normalisation, and per normalisation ``within_10pct`` (cells within 10% of the
     paper's printed values), ``compared`` (cells where ours or the paper has a value,
     the book's denominator), ``same_verdict`` (of 28: possible/not possible as in the
-    paper) and ``mu_crit_nominal``."""
+    paper), ``closest`` (cells where it is nearest the paper) and ``mu_crit_nominal``."""
 
     normalisations: tuple[str, ...]
     cells: tuple[Table2Cell, ...]
@@ -565,6 +565,19 @@ class Table2Comparison:
     def same_verdict(self, normalisation: str) -> int:
         return sum(c.same_verdict(normalisation) for c in self.cells)
 
+    def closest(self, normalisation: str) -> int:
+        """Cells where ``normalisation`` is (one of) the closest to the paper, among the
+        cells where the normalisations do not all give the same difference."""
+        n_best = 0
+        for c in self.cells:
+            d = {n: c.rel_diff[n] for n in self.normalisations if c.rel_diff[n] is not None}
+            if normalisation not in d or len(d) < 2:
+                continue
+            best = min(d.values())
+            winners = [n for n, v in d.items() if v <= best + 1e-4]
+            n_best += normalisation in winners and len(winners) < len(self.normalisations)
+        return n_best
+
     def differing_rows(self) -> list[str]:
         """Parameters whose cells are not the same (to 0.1%) under every normalisation."""
         out = []
@@ -578,7 +591,7 @@ class Table2Comparison:
 
     def summary(self) -> dict[str, dict[str, Any]]:
         return {n: {"within_10pct": self.within_10pct(n), "compared": self.compared(n),
-                    "same_verdict": self.same_verdict(n), "of": len(self.cells),
+                    "closest": self.closest(n), "same_verdict": self.same_verdict(n), "of": len(self.cells),
                     "mu_crit_nominal": self.tables[n].mu_crit_nominal} for n in self.normalisations}
 
     def text(self) -> str:
@@ -594,7 +607,8 @@ class Table2Comparison:
             lines.append(f"{c.parameter:<9} {c.direction[:3]:<4} {pct(c.paper):>9} "
                          + " ".join(f"{pct(c.ours[n]) + ' ' + rel(c.rel_diff[n]):>20}" for n in self.normalisations))
         for n, s in self.summary().items():
-            lines.append(f"{n}: {s['within_10pct']} of {s['compared']} within 10%, same verdict in "
+            lines.append(f"{n}: {s['within_10pct']} of {s['compared']} within 10%, closest in {s['closest']}, "
+                         f"same verdict in "
                          f"{s['same_verdict']} of {s['of']}, nominal mu_crit = {s['mu_crit_nominal']}")
         return "\n".join(lines)
 

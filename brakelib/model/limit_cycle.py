@@ -72,7 +72,7 @@ def limit_cycle(params: Params, mu: float | None = None, normalisation: str = DE
     rad/s. Raises ValueError (naming the parameters) where eq. (15) overflows."""
     ma = modal_analysis(params, mu, normalisation)
     i = ma.unstable_mode
-    kF = ma.k_F[i].real
+    kF = float(ma.k_F[i].real)
     zc, k1, k2 = zeta_c(params), k_mu1(params), k_mu2(params)
     balance = check_finite("the balance of eq. (15)",
                            2 * math.pi * (zc * params.V * ma.c_si / (kF * params.N) + k2) / (k1 - k2), params,

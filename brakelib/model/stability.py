@@ -67,19 +67,29 @@ __all__ = ["NORMALISATIONS", "DEFAULT_NORMALISATION", "spragging_factor", "discr
 #:   m_si = Re(k_Fi) / Re(k_Fi / m_i), which is |m_1|^2 / Re(m_1) for the sprag mode.
 #:
 #: For real modes (viscous coupling) all three reduce to the first line of eq. (13),
-#: c_si = c_i, where m_i > 0 (|m_i| is kept for "modulus", as before).
-#:
-#: Evidence (Table 2, real brake at 10% damping, negative-sliding criterion,
-#: :func:`brakelib.design.suppression.table2_normalisations`): see
-#: :data:`DEFAULT_NORMALISATION`.
+#: c_si = c_i, where m_i > 0 (|m_i| is kept for "modulus").
 NORMALISATIONS: tuple[str, ...] = ("modulus", "real", "mass")
 
-#: The normalisation used unless one is named: ``"modulus"``. Table 2 computed under
-#: each of :data:`NORMALISATIONS` (same 28 cells, no parameter tuned) puts the same
-#: or more of the paper's 20 printed entries within 10% under "modulus" than under
-#: the other two; the rows where they differ are listed by
-#: :func:`brakelib.design.suppression.table2_normalisations`.
-DEFAULT_NORMALISATION = "modulus"
+#: The normalisation used unless one is named: ``"real"``, chosen by the evidence of
+#: every row of Table 2 (real brake at 10% damping, negative-sliding criterion,
+#: k_mu2 held; :func:`brakelib.design.suppression.table2_normalisations`; no
+#: parameter tuned, the same brake and search under each):
+#:
+#: - within 10% of the paper's value: modulus 14 of 20, real 16 of 20, mass 14 of 20;
+#: - closest to the paper (*): modulus 3 cells, real 13, mass 2;
+#: - "possible" / "not possible" as in the paper: modulus 27 of 28, real 27, mass 26.
+#:
+#: (*) of the 18 cells where the three differ. Rows: "real" is closest for m_a (both
+#: directions), m_b +, k_a +, k_b +, c_a, c_b, k_H (both; k_H + is +2295% against the
+#: paper's +2300%, "modulus" gives +2784%), k_mu2 (-740346% against -789700%), N +
+#: (+7270% against +6100%) and p; "modulus" for m_b -, k_a -, theta -; "mass" for
+#: theta + and V, and under "mass" the k_mu2 row becomes "not possible". The p row
+#: differs from the paper under all three (its pressure law is not given). "real" is
+#: also eq. (13) read literally (the real part of "Re(...) 2 m_i"), and it moves the
+#: fundamental model's c_si at mu_s = 0.85 (sec. 3.1: -0.11 N s/m) from -1.60
+#: ("modulus") to -1.19 N s/m ("mass": -2.16). "modulus" was the default before
+#: (it reproduces the earlier Table 2 and criteria values exactly).
+DEFAULT_NORMALISATION = "real"
 
 # Layout of the complex output vector of modal_kernel.
 (O_F, O_WA2, O_WB2, O_DELTA, O_LAM2, _O_LAM2B, O_P1, O_P2, O_PL1, O_PL2, O_M, _O_M2, O_K, _O_K2, O_C, _O_C2,
@@ -338,7 +348,7 @@ def effective_damping(params: Params, mu: float | None = None,
     """Eqs. (11) and (14) with k_mu1, k_mu2 from eq. (22) and zeta_c from eq. (10), N s/m.
     Raises ValueError where a term overflows double precision (naming the parameters)."""
     ma = modal_analysis(params, mu, normalisation)
-    kF = ma.k_F[ma.unstable_mode].real
+    kF = float(ma.k_F[ma.unstable_mode].real)
     names = _STRUCT_FIELDS + ("mu_s", "mu_k", "alpha_mu", "beta_mu", "theta_A", "N", "V")
     scale = check_finite("the friction-slope damping k_F N / (zeta_c V) of eq. (11)",
                          kF * params.N / (zeta_c(params) * params.V), params, names)
