@@ -2,7 +2,9 @@
 
 Independent references: the discriminant of eq. (8) is rebuilt here as
 tr(M^-1 K)^2 - 4 det(M^-1 K) from K written by hand, its first root is found by
-a grid scan and ``scipy.optimize.brentq``; eq. (21)'s right side is re-typed.
+a grid scan and ``scipy.optimize.brentq``; eq. (21)'s right side is re-typed, and its
+compiled root is checked against ``scipy.optimize.brentq`` on a numpy path (modal
+quantities from ``numpy.linalg.eig``). Hostile parameters never give inf or NaN.
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ import pytest
 from scipy.optimize import brentq
 
 from brakelib import criteria as cr
+from brakelib.cli import main
 from brakelib import limit_cycle as lc
 from brakelib import presets
 from brakelib import stability as st
@@ -397,8 +400,6 @@ def test_criteria_summary_reasons_name_the_parameters():
 
 @pytest.mark.parametrize("setting", ["beta_mu=1e-308", "V=1e-308", "alpha_mu=1e308", "k_H=1e308"])
 def test_cli_criteria_prints_no_non_finite_value(capsys, setting):
-    from brakelib.cli import main
-
     assert main(["criteria", "--preset", "real", "--set", setting]) == 0
     out = capsys.readouterr().out.lower()
     assert " inf" not in out and "nan" not in out and "traceback" not in out

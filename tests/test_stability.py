@@ -2,7 +2,8 @@
 
 Independent references: M, C, K are written here from eqs. (3)-(4) (K is eq. 8)
 and the 4 x 4 first-order system is solved by ``numpy.linalg.eig``; the undamped
-eigenvalues by ``scipy.linalg.eig(K, M)``.
+eigenvalues by ``scipy.linalg.eig(K, M)``; the compiled modal analysis against the
+numpy-matrix implementation it replaced; the mass-normalised eigenvectors scaled here.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from brakelib import presets, stability as st
+from brakelib.model.equations import linearise
 from brakelib.model.friction import k_mu1, k_mu2, zeta_c
 
 EPS = np.finfo(float).eps
@@ -222,8 +224,6 @@ def test_full_eigenvalues_sorted_and_friction_slope_option():
     ev = st.full_eigenvalues(p)
     assert np.all(np.diff(ev.real) <= 0)
     # with the friction-slope damping at the equilibrium added to C_11
-    from brakelib.model.equations import linearise
-
     lin = linearise(p, mu_value=p.mu_s)
     M, C, K = MCK(p, p.mu_s)
     C = C + np.diag([lin.friction_slope_damping, 0.0])

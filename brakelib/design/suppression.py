@@ -287,9 +287,10 @@ class _MuCritCurve:
         """mu_crit(s) - target."""
         return self(s)[0] - self.settings.target
 
-    def change(self, s: float, before: float | None, kind: str, reason: str = "") -> Change:
+    def change(self, s: float, before: float, kind: str, reason: str = "") -> Change:
+        """The change of size ``s`` (mu_crit there and at ``before``, just short of it)."""
         return Change(self.parameter, self.direction, self.sign * 100.0 * s, 1.0 + self.sign * s, kind, self(s)[0],
-                      None if before is None else self(before)[0], self.searched, reason)
+                      self(before)[0], self.searched, reason)
 
     def not_possible(self) -> Change:
         vmax = max(v for v, _ in self.cache.values())

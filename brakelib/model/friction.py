@@ -38,7 +38,8 @@ dmu_kernel = njit(cache=True, inline="always")(_dmu)
 
 
 def _law(fn, zeta, params: Params):
-    out = fn(np.asarray(zeta, dtype=float), params.mu_s, params.mu_k, params.alpha_mu, params.beta_mu)
+    with np.errstate(over="ignore"):  # cosh(beta z) -> inf is exact here: sech -> 0
+        out = fn(np.asarray(zeta, dtype=float), params.mu_s, params.mu_k, params.alpha_mu, params.beta_mu)
     return float(out) if np.ndim(out) == 0 else out
 
 
