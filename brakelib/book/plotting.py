@@ -283,7 +283,7 @@ def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
         if np.any(np.isfinite(n)):
             ax.plot(curves.values, n, "k--", label="eq. (21)")
     ax.set_xlabel(label(xlabel))
-    ax.set_ylabel(label("mu_s"))
+    ax.set_ylabel(label(m.y_name))
     ax.set_ylim(m.y.min(), m.y.max())
     ax.set_title(title)
     ax.legend(fontsize=7, loc="lower right")

@@ -12,11 +12,12 @@ limit cycle" of section 3.3).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 from dataclasses import dataclass
 from functools import partial
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -25,15 +26,39 @@ from brakelib.dynamics.lyapunov import lyapunov_spectrum
 from brakelib.model.equations import equilibrium
 from brakelib.dynamics.poincare import poincare_section
 from brakelib.model.presets import Params
-from brakelib.dynamics.sweep import sweep
+from brakelib.dynamics.store import Variable, open_store, sweep_to_store
+from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, sweep
 
-__all__ = ["map_point", "LyapunovMap", "lyapunov_map", "prediction_errors", "largest_error"]
+__all__ = ["map_point", "MapPoint", "MAP_VARIABLES", "LyapunovMap", "lyapunov_map", "prediction_errors",
+           "largest_error"]
+
+
+class MapPoint(NamedTuple):
+    """One point of a map (see :func:`map_point`)."""
+
+    lambda1: float
+    stderr: float
+    chaotic: bool
+    unbounded: bool
+    period: int
+    sum_rule_ok: bool
+
+
+#: How a map's points are stored (:mod:`brakelib.dynamics.store`).
+MAP_VARIABLES = (
+    Variable("lambda1", "float64", "1/s", "largest Lyapunov exponent"),
+    Variable("stderr", "float64", "1/s", "standard error of lambda1"),
+    Variable("chaotic", "bool", "", "lambda1 > 2 stderr"),
+    Variable("unbounded", "bool", "", "the trajectory escaped to infinity"),
+    Variable("period", "int64", "", "Poincare period (0 aperiodic, -1 plane not reached, -2 transient)"),
+    Variable("sum_rule_ok", "bool", "", "spectrum sum within 1% of the mean Jacobian trace"),
+)
 
 
 def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
-              **values) -> tuple[float, float, bool, bool, int, bool]:
-    """(lambda_1 in 1/s, its standard error, chaotic, unbounded, period, sum_rule_ok) at
-    ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) of
+              **values) -> MapPoint:
+    """:class:`MapPoint` (lambda_1 in 1/s, its standard error, chaotic, unbounded, period,
+    sum_rule_ok) at ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) of
     the plane y_b = static equilibrium y_b after ``t_transient`` s, then the spectrum
     over ``t_total`` s continuing the same trajectory. The plane follows the
     equilibrium because the paper's fixed planes (y_b = 0.6 fundamental, 0 real) lie
@@ -65,12 +90,12 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
     except RuntimeError as e:
         if "diverged" not in str(e):
             raise
-        return 0.0, 0.0, False, True, -1, True
+        return MapPoint(0.0, 0.0, False, True, -1, True)
     sum_ok = not any("sum of exponents" in str(w.message) for w in caught)
     period = estimate_period(sec.points, sec.index, K=n_points // 2)
     if period == 0 and spec.exponents[0] < 0:
         period = -2  # no zero exponent: a decay onto the equilibrium, not a non-closed orbit
-    return float(spec.exponents[0]), float(spec.stderr[0]), bool(spec.chaotic), False, int(period), sum_ok
+    return MapPoint(float(spec.exponents[0]), float(spec.stderr[0]), bool(spec.chaotic), False, int(period), sum_ok)
 
 
 @dataclass(frozen=True)
@@ -80,7 +105,10 @@ class LyapunovMap:
     (see :func:`map_point`), ``sum_rule_ok`` whether each spectrum passed the sum-rule
     check; ``unbounded`` marks points whose
     trajectory escaped to infinity (lambda_1 = 0 there, see :func:`map_point`);
-    ``seconds`` wall time."""
+    ``seconds`` wall time (0 when read from a store); ``status`` per point ("ok",
+    "failed", "unbounded", "missing"; None: all ok), failed points hold NaN,
+    False and -1. :meth:`to_store` and :meth:`from_store` write and read the
+    labelled Zarr store of :mod:`brakelib.dynamics.store`."""
 
     x_name: str
     x: np.ndarray
@@ -95,6 +123,48 @@ class LyapunovMap:
     seconds: float
     t_transient: float
     t_total: float
+    status: np.ndarray | None = None
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Points per status: ok, failed, unbounded, missing."""
+        st = self.status if self.status is not None else np.where(self.unbounded, UNBOUNDED, OK)
+        return {s: int(np.count_nonzero(st == s)) for s in (OK, FAILED, UNBOUNDED, "missing")}
+
+    @classmethod
+    def from_store(cls, path) -> "LyapunovMap":
+        """Read a map from its store (written by :func:`lyapunov_map` with ``store=``,
+        by :meth:`to_store` or by ``brakelib map``)."""
+        from brakelib.dynamics.store import STATUS_CODES
+
+        ds = open_store(path)
+        y_name, x_name = ds["lambda1"].dims
+        names = {code: name for name, code in STATUS_CODES.items()}
+        status = np.vectorize(names.get, otypes=[object])(ds["status"].values).astype(str)
+        settings = ds.attrs.get("brakelib_sweep", {}).get("settings", {})
+        return cls(x_name=x_name, x=ds[x_name].values, y_name=y_name, y=ds[y_name].values,
+                   lambda1=ds["lambda1"].values, stderr=ds["stderr"].values, chaotic=ds["chaotic"].values,
+                   unbounded=ds["unbounded"].values, period=ds["period"].values,
+                   sum_rule_ok=ds["sum_rule_ok"].values, seconds=0.0,
+                   t_transient=float(settings.get("t_transient", np.nan)),
+                   t_total=float(settings.get("t_total", np.nan)), status=status)
+
+    def to_store(self, path, base: Params | None = None, dt: float | None = None, n_points: int | None = None):
+        """Write this map to a new store at ``path`` (an existing one is refused);
+        ``base``, ``dt`` and ``n_points`` complete its recorded identity."""
+        from brakelib.dynamics.store import SweepStore
+        from brakelib.dynamics.sweep import Outcome
+
+        ident = _identity(base, self.t_transient, self.t_total, dt, n_points)
+        with SweepStore(path, {self.y_name: self.y, self.x_name: self.x}, MAP_VARIABLES, ident,
+                        axis_units=_units(self.y_name, self.x_name)) as st:
+            status = self.status if self.status is not None else np.where(self.unbounded, UNBOUNDED, OK)
+            for i, s in enumerate(status.reshape(-1)):
+                if s == "missing":
+                    continue
+                idx = np.unravel_index(i, self.lambda1.shape)
+                point = MapPoint(*(getattr(self, v.name)[idx] for v in MAP_VARIABLES))
+                st.record(Outcome(i, str(s), None if s == FAILED else point, "" if s != FAILED else "failed"))
 
     def onsets(self, by: str = "lyapunov") -> list:
         """Per column: the smallest y at which the motion is chaotic (``by`` =
@@ -115,24 +185,52 @@ class LyapunovMap:
         return float(np.min(np.diff(np.sort(self.y)))) if self.y.size > 1 else float("inf")
 
 
+def _identity(base, t_transient, t_total, dt, n_points) -> dict:
+    params = None if base is None else {f.name: getattr(base, f.name) for f in dataclasses.fields(base)}
+    return {"function": f"{__name__}.map_point", "params": params,
+            "settings": {"t_transient": t_transient, "t_total": t_total, "dt": dt, "n_points": n_points}}
+
+
+def _units(*names) -> dict:
+    from brakelib.model.params import FIELDS
+
+    return {n: ("deg" if n.endswith("_deg") else (FIELDS[n].unit if n in FIELDS else "")) for n in names}
+
+
 def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: float, t_total: float,
                  dt: float | None = None, n_points: int = 64, backend: str = "local", client=None,
-                 n_workers: int | None = None, progress: bool = False) -> LyapunovMap:
+                 n_workers: int | None = None, progress: bool = False, store=None, resume: bool = False,
+                 on_outcome=None) -> LyapunovMap:
     """lambda_1 over the grid x by y (any :meth:`Params.replace` names, e.g.
     ``theta_deg`` and ``mu_s``), with the Poincare period of each point, through
     :func:`brakelib.sweep.sweep` (see :func:`map_point`). ``dt`` (s) fixes the step
-    for every point (default: each point's ``default_dt``)."""
+    for every point (default: each point's ``default_dt``). A point that raises is
+    recorded as failed (see ``status``), not fatal.
+
+    ``store`` (a ``.zarr`` path): stream each point to that store as it finishes
+    (:mod:`brakelib.dynamics.store`) and return the map read back from it;
+    ``resume=True`` continues an existing store of the same map, computing only its
+    missing or failed points (a store of another map is refused). ``on_outcome``
+    receives each :class:`~brakelib.sweep.Outcome` as it finishes.
+    """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
     func = partial(map_point, base, t_transient, t_total, dt, n_points)
-    res = sweep(func, {y_name: y, x_name: x}, backend=backend, client=client, n_workers=n_workers,
-                progress=progress)
-    arr = np.array(res.results, dtype=object).reshape(y.size, x.size, 6)
+    kw = dict(backend=backend, client=client, n_workers=n_workers, progress=progress, on_outcome=on_outcome)
+    if store is not None:
+        sweep_to_store(func, {y_name: y, x_name: x}, store, MAP_VARIABLES,
+                       _identity(base, t_transient, t_total, dt, n_points), resume=resume,
+                       axis_units=_units(y_name, x_name), **kw)
+        return dataclasses.replace(LyapunovMap.from_store(store), seconds=time.perf_counter() - t0)
+    res = sweep(func, {y_name: y, x_name: x}, **kw)
+    fill = MapPoint(np.nan, np.nan, False, False, -1, False)
+    arr = np.array([fill if r is None else r for r in res.results], dtype=object).reshape(y.size, x.size, 6)
     return LyapunovMap(x_name=x_name, x=x, y_name=y_name, y=y, lambda1=arr[..., 0].astype(float),
                        stderr=arr[..., 1].astype(float), chaotic=arr[..., 2].astype(bool),
                        unbounded=arr[..., 3].astype(bool), period=arr[..., 4].astype(int),
                        sum_rule_ok=arr[..., 5].astype(bool),
-                       seconds=time.perf_counter() - t0, t_transient=t_transient, t_total=t_total)
+                       seconds=time.perf_counter() - t0, t_transient=t_transient, t_total=t_total,
+                       status=np.array(res.status).reshape(y.size, x.size))
 
 
 def prediction_errors(curve, onsets: Sequence, criterion: str) -> list:
