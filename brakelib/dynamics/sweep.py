@@ -252,7 +252,10 @@ class _Pool:
         job = queue.popleft() if queue else None
         self.workers[conn][1] = job
         if job is not None:
-            conn.send(job)
+            try:
+                conn.send(job)
+            except OSError:  # the worker just died: its sentinel reports it and the job is rerun
+                pass
 
     def run(self, jobs, record) -> None:
         from multiprocessing.connection import wait
