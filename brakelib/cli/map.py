@@ -133,6 +133,11 @@ def _map(args) -> None:
                               store=args.store, resume=args.resume, on_outcome=progress)
     except (StoreExists, StoreMismatch) as e:
         raise UsageError(str(e)) from None
+    except (KeyboardInterrupt, SystemExit) as e:
+        code = 130 if isinstance(e, KeyboardInterrupt) else e.code
+        print(f"brakelib map: interrupted after {progress.done} points; they are in {args.store}: "
+              "rerun the same command with --resume to compute the rest", file=sys.stderr)
+        raise SystemExit(code) from None
     finally:
         if client is not None:
             client.close()

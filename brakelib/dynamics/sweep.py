@@ -297,16 +297,18 @@ class _Pool:
                         queue.appendleft(job)
                     if queue:
                         self._feed(self._start(), queue)
-        finally:
-            self._close()
+        except BaseException:  # interrupted: stop the workers now, not after their points
+            self._close(wait=0.0)
+            raise
+        self._close()
 
-    def _close(self) -> None:
+    def _close(self, wait: float = 5.0) -> None:
         for conn, (proc, _) in self.workers.items():
             try:
                 conn.send(None)
             except (OSError, ValueError):
                 pass
-        deadline = time.monotonic() + 5.0
+        deadline = time.monotonic() + wait
         for conn, (proc, _) in self.workers.items():
             proc.join(max(0.0, deadline - time.monotonic()))
             if proc.is_alive():
