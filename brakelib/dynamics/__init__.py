@@ -8,6 +8,7 @@
 - :mod:`~brakelib.dynamics.bifurcation`: periods and bifurcation diagrams;
 - :mod:`~brakelib.dynamics.onset`: chaos onsets by bisection;
 - :mod:`~brakelib.dynamics.sweep`: parameter sweeps, serial, process pool or Dask;
+- :mod:`~brakelib.dynamics.store`: a sweep streamed to a labelled, resumable Zarr store;
 - :mod:`~brakelib.dynamics.maps`: lambda_1 and period maps over two parameters;
 - :mod:`~brakelib.dynamics.systems`: reference systems with exact answers (Lorenz, linear).
 """
