@@ -110,7 +110,9 @@ DRIVER = textwrap.dedent("""
 
 def test_interrupted_driver_resumes_to_an_identical_store(tmp_path, reference):
     path = tmp_path / "cut.zarr"
-    env = {**os.environ, "POINT_SLEEP": "0.05", "PYTHONPATH": os.pathsep.join(sys.path)}
+    import zarr
+
+    env = {**os.environ, "POINT_SLEEP": "0.1", "PYTHONPATH": os.pathsep.join(sys.path)}
     proc = subprocess.Popen([sys.executable, "-c", DRIVER.format(tests=str(TESTS), path=str(path))], env=env,
                             start_new_session=True)
     done = 0
@@ -120,7 +122,7 @@ def test_interrupted_driver_resumes_to_an_identical_store(tmp_path, reference):
             time.sleep(0.05)
             if (path / "status" / "zarr.json").exists():
                 try:
-                    done = int(np.count_nonzero(st.open_store(path)["status"].values))
+                    done = int(np.count_nonzero(zarr.open_array(str(path / "status"), mode="r")[...]))
                 except Exception:  # caught mid-creation
                     continue
                 if done >= 10:
