@@ -321,6 +321,8 @@ class _Pool:
 def _dask(call, jobs, client, n_workers, record):
     from distributed import Client, as_completed
 
+    if not jobs:
+        return
     own = None
     if client is None:
         from distributed import LocalCluster
@@ -333,8 +335,6 @@ def _dask(call, jobs, client, n_workers, record):
         own = (None, Client(client))
         client = own[1]
     try:
-        if not jobs:
-            return
         futs = client.map(call, jobs, pure=False)
         index = {f.key: job[0] for f, job in zip(futs, jobs)}
         for f in as_completed(futs):
