@@ -57,9 +57,9 @@ MAP_VARIABLES = (
 
 def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
               **values) -> MapPoint:
-    """:class:`MapPoint` (lambda_1 in 1/s, its standard error, chaotic, unbounded, period,
-    sum_rule_ok) at ``base.replace(**values)``: ``n_points`` Poincare crossings (both directions) of
-    the plane y_b = static equilibrium y_b after ``t_transient`` s, then the spectrum
+    """:class:`MapPoint` (lambda_1 in 1/s, its standard error, chaotic, unbounded,
+    period, sum_rule_ok) at ``base.replace(**values)``: ``n_points`` Poincare
+    crossings (both directions) of the plane y_b = static equilibrium y_b after ``t_transient`` s, then the spectrum
     over ``t_total`` s continuing the same trajectory. The plane follows the
     equilibrium because the paper's fixed planes (y_b = 0.6 fundamental, 0 real) lie
     at the equilibrium of its nominal cases only: at 0.8% of the normal load the

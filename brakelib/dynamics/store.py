@@ -33,7 +33,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from brakelib.dynamics.sweep import FAILED, MISSING, OK, UNBOUNDED, Outcome, SweepResult, _fields, expand_grid, sweep
+from brakelib.dynamics.sweep import (FAILED, MISSING, OK, UNBOUNDED, Outcome, SweepResult, _fields, expand_grid,
+                                     sweep)
 
 __all__ = ["Variable", "SweepStore", "StoreSummary", "StoreExists", "StoreMismatch", "sweep_to_store",
            "open_store", "summarize", "as_sweep_result", "STATUS_CODES", "code_version"]
