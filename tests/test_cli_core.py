@@ -16,7 +16,9 @@ from brakelib.model.criteria import criteria_summary
 from brakelib.model.presets import FIELDS
 
 CRITERIA_KEYS = {"zeta_c", "k_mu1", "k_mu2", "Delta", "coupling", "c_si", "c_eff", "mu_crit_stiffness",
-                 "mu_crit_negative_sliding", "params"}
+                 "mu_crit_negative_sliding", "params", "brake", "verdict", "mu_crit", "mu_crit_criterion",
+                 "squeal_frequency_hz", "growth_rate", "limit_cycle_velocity_amplitude",
+                 "limit_cycle_displacement_amplitude"}
 
 
 def run_module(*args, cwd=None):
@@ -35,7 +37,8 @@ def check_criteria_keys(d):
     keys = set(d)
     extra = keys - CRITERIA_KEYS
     assert CRITERIA_KEYS <= keys, CRITERIA_KEYS - keys
-    assert all(k.endswith("_reason") and k[: -len("_reason")] in CRITERIA_KEYS for k in extra), extra
+    assert all(k == "limit_cycle_reason" or k.endswith("_reason") and k[: -len("_reason")] in CRITERIA_KEYS
+               for k in extra), extra
 
 
 def assert_one_line_error(rc, out, err, *names):
@@ -53,7 +56,7 @@ def test_module_params_real_json():
     r = run_module("params", "--preset", "real", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert set(d) == {"preset", "params", "fields"}
+    assert set(d) == {"preset", "brake", "params", "fields"}
     assert d["preset"] == "real"
     assert list(d["params"]) == list(FIELDS) + ["unilateral"]
     assert d["params"] == presets.real().as_dict()
@@ -129,8 +132,8 @@ def test_set_overrides(capsys):
     rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--json", "--set", "mu_s=0.3")
     d = json.loads(out)
     assert d["coupling"] == "viscous" and d["params"]["mu_s"] == 0.3
-    assert d == json.loads(json.dumps(criteria_summary(presets.real(mu_s=0.3)) | {"params": d["params"]},
-                                      default=float))
+    want = json.loads(json.dumps(criteria_summary(presets.real(mu_s=0.3)) | {"params": d["params"]}))
+    assert {k: d[k] for k in want} == want
 
 
 def test_params_file(tmp_path, capsys):
@@ -216,10 +219,9 @@ def test_missing_params_file(tmp_path, capsys):
 
 
 def test_bad_preset_is_an_argparse_error(capsys):
-    with pytest.raises(SystemExit) as ei:
-        main(["criteria", "--preset", "nope"])
-    assert ei.value.code == 2
-    assert "nope" in capsys.readouterr().err
+    rc, out, err = run_main(capsys, "criteria", "--preset", "nope")
+    assert_one_line_error(rc, out, err, "--preset")
+    assert "nope" in err
 
 
 def test_criteria_with_theta_A_zero(capsys):

@@ -1,157 +1,269 @@
 """The ``brakelib`` command line (also ``python -m brakelib``).
 
 Subcommands live in sibling modules, each with ``register(subparsers)``; they share
-the parameter options of :func:`add_param_options` and the output helpers here.
-Errors in user input exit with status 2 and one line naming the parameter.
+the parameter options of :func:`add_param_options`, the file outputs of
+:func:`add_file_options` and the output helper :func:`emit`. Every input passes
+through :mod:`brakelib.cli.validate`.
+
+Exit status: 0 on success; 2 for an input error (bad option, parameter, file, a
+request above a work bound, a divergent integration), reported in one line naming
+the input and the allowed range; 1 for an unexpected error, one line (the traceback
+only with ``--debug``). No non-finite number is printed or written: JSON carries
+``null`` with a ``<key>_reason``, text says "undefined".
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import re
 import sys
-import tomllib
+import traceback
+import warnings
 from typing import Any, Callable, Sequence
 
-from brakelib.model.presets import FIELDS, PRESETS, Params, preset
+from brakelib.model.presets import PRESETS, Params, preset
 
-__all__ = ["main", "add_param_options", "params_from_args", "emit"]
+from .validate import ParamChanges, UsageError, check_output_path, parse_set, read_params_file
 
-_EXTRA_NAMES = ("theta_deg", "theta_A_deg", "unilateral")
+__all__ = ["main", "build_parser", "add_param_options", "add_file_options", "params_from_args", "emit",
+           "UsageError", "fmt", "scrub"]
 
-
-class UsageError(Exception):
-    """A user-input error: reported in one line, exit status 2."""
-
-
-def _parse_value(name: str, text: str) -> Any:
-    if name == "unilateral":
-        low = text.strip().lower()
-        if low in ("true", "1", "yes", "on"):
-            return True
-        if low in ("false", "0", "no", "off"):
-            return False
-        raise UsageError(f"unilateral={text!r}: must be true or false")
-    try:
-        value = float(text)  # numbers only: never evaluated as code
-    except ValueError:
-        raise UsageError(f"{name}={text!r}: not a number") from None
-    if not math.isfinite(value):
-        raise UsageError(f"{name}={text!r}: must be finite")
-    return value
+COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress")
+_NONFINITE = re.compile(r"(?<![A-Za-z0-9_])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_])", re.IGNORECASE)
 
 
-def _check_name(name: str) -> None:
-    if name not in FIELDS and name not in _EXTRA_NAMES:
-        raise UsageError(f"unknown parameter {name!r}; valid: {', '.join(list(FIELDS) + list(_EXTRA_NAMES))}")
+class _ArgumentError(Exception):
+    """argparse's complaint, reported by :func:`main` in one line."""
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Shows every option's default (unless the help text already states it)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if not action.option_strings or any(action.default is x for x in (None, False, argparse.SUPPRESS)) or "default" in text:
+            return text
+        default = " ".join(map(str, action.default)) if isinstance(action.default, list) else "%(default)s"
+        return f"{text} (default: {default})"
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are raised (one line, exit 2 from :func:`main`)
+    instead of printing the usage and exiting."""
+
+    def __init__(self, *a, **k):
+        k.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*a, **k)
+
+    def error(self, message: str):
+        raise _ArgumentError(f"{self.prog}: error: {message} (see {self.prog} --help)")
+
+
+def fmt(v: Any, spec: str = ".6g", unit: str = "") -> str:
+    """A number for text output: ``undefined`` when missing or not finite."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "undefined"
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return f"{v:{spec}}" + (f" {unit}" if unit else "")
+    return str(v)
+
+
+def scrub(text: str) -> str:
+    """Replace any non-finite number word (nan, inf) in ``text`` by ``undefined``."""
+    return _NONFINITE.sub("undefined", text)
 
 
 def add_param_options(p: argparse.ArgumentParser, output: bool = True) -> None:
-    """--preset, --set NAME=VALUE, --params FILE.toml, --json (and -o FILE)."""
+    """--preset, --set NAME=VALUE, --params FILE.toml, --json (and -o FILE), --debug."""
     p.add_argument("--preset", choices=sorted(PRESETS), default=None,
                    help="base parameter set (Table 1 column); default fundamental, or the file's 'preset'")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
-                   help="override one parameter (repeatable), e.g. --set mu_s=0.85 --set theta_deg=20")
-    p.add_argument("--params", metavar="FILE.toml", help="TOML file of NAME = VALUE overrides (optional 'preset')")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+                   help="override one parameter (repeatable), e.g. --set mu_s=0.85 --set theta_deg=20; "
+                        "default: none")
+    p.add_argument("--params", metavar="FILE.toml", help="TOML file of NAME = VALUE overrides (optional 'preset'); "
+                   "default: none")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     if output:
-        p.add_argument("-o", "--output", metavar="FILE", help="also write the JSON result to FILE")
+        p.add_argument("-o", "--output", metavar="FILE", help="also write the JSON result to FILE; default: none")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                   help="show the traceback of an unexpected error")
+
+
+def add_file_options(p: argparse.ArgumentParser) -> None:
+    """--csv FILE and --plot FILE.png."""
+    p.add_argument("--csv", metavar="FILE", help="also write the result as CSV to FILE; default: none")
+    p.add_argument("--plot", metavar="FILE.png", help="also draw the result to FILE (.png, .pdf or .svg); "
+                   "default: none")
+
+
+def brake_label(args: argparse.Namespace, prm: Params) -> str:
+    """How text output names the brake: the parameter file if one was given (with
+    the preset it starts from), else the preset, marked if changed by --set."""
+    if getattr(args, "params", None):
+        return f"{args.params} (from preset {prm.name.rstrip('*')})"
+    return prm.name
 
 
 def params_from_args(args: argparse.Namespace) -> Params:
-    """Build the parameter record: preset, then the TOML file, then each --set."""
-    changes: dict[str, Any] = {}
+    """Build the parameter record: preset, then the TOML file, then each --set.
+
+    Stores the changes on ``args.changes`` (so a later numerical failure can name
+    them) and the brake's label on ``args.brake``.
+    """
+    changes = ParamChanges()
     base_name = args.preset
-    if args.params:
-        try:
-            with open(args.params, "rb") as fh:
-                data = tomllib.load(fh)
-        except OSError as e:
-            raise UsageError(f"--params {args.params}: {e.strerror}") from None
-        except tomllib.TOMLDecodeError as e:
-            raise UsageError(f"--params {args.params}: invalid TOML ({e})") from None
-        data = dict(data.get("params", data))
-        file_preset = data.pop("preset", None)
+    if args.params is not None:
+        file_preset = read_params_file(args.params, changes)
         if base_name is None and file_preset is not None:
-            base_name = str(file_preset)
-        for k, v in data.items():
-            _check_name(k)
-            if k == "unilateral":
-                if not isinstance(v, bool):
-                    raise UsageError(f"unilateral={v!r}: must be true or false")
-            elif isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise UsageError(f"{k}={v!r}: not a number")
-            changes[k] = v
+            base_name = file_preset
     for item in args.sets:
-        if "=" not in item:
-            raise UsageError(f"--set {item!r}: expected NAME=VALUE")
-        name, text = item.split("=", 1)
-        name = name.strip()
-        _check_name(name)
-        changes[name] = _parse_value(name, text)
+        name, value = parse_set(item)
+        changes.add(name, value, "--set")
+    args.changes = changes
+    base_name = base_name or "fundamental"
+    if base_name not in PRESETS:
+        raise UsageError(f"--params {args.params}: preset={base_name!r}: must be one of {', '.join(PRESETS)}")
     try:
-        return preset(base_name or "fundamental", **changes)
+        prm = preset(base_name, **changes.values)
     except ValueError as e:
-        raise UsageError(str(e)) from None
+        where = sorted({changes.source[k] for k in changes.values if k in str(e)}) or ["parameters"]
+        raise UsageError(f"{'/'.join(where)}: {e}") from None
+    args.brake = brake_label(args, prm)
+    return prm
 
 
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
+        out = {}
+        for k, v in obj.items():
+            val = _jsonable(v)
+            out[k] = val
+            reason_key = f"{k}_reason"
+            if isinstance(v, float) and not math.isfinite(v) and not obj.get(reason_key):
+                out[reason_key] = f"undefined: the computed value is not finite ({v}) for these parameters"
+            elif _has_nonfinite(v) and not obj.get(reason_key):
+                out[reason_key] = "null entries are undefined (not computed, or not finite for these parameters)"
+        return out
     if isinstance(obj, (list, tuple)):
         return [_jsonable(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        try:
-            obj = obj.item()
-        except (TypeError, ValueError):
-            obj = obj.tolist()
-            return _jsonable(obj)
+    if hasattr(obj, "tolist") and not isinstance(obj, (str, bytes)):
+        return _jsonable(obj.tolist())
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
+    if isinstance(obj, str):
+        return scrub(obj)
     return obj
 
 
+def _has_nonfinite(v: Any) -> bool:
+    if hasattr(v, "tolist") and not isinstance(v, (str, bytes)):
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return any(_has_nonfinite(x) for x in v)
+    return isinstance(v, float) and not math.isfinite(v)
+
+
 def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> None:
-    """Print ``payload`` as JSON (--json) or ``text()``; write JSON to -o FILE if given."""
+    """Print ``payload`` as JSON (--json) or ``text()``; write JSON to -o FILE if given.
+    Non-finite numbers become null (JSON, with a reason) or "undefined" (text)."""
     payload = _jsonable(payload)
     if getattr(args, "output", None):
         with open(args.output, "w") as fh:
-            json.dump(payload, fh, indent=2)
+            json.dump(payload, fh, indent=2, allow_nan=False)
             fh.write("\n")
     if args.json:
-        print(json.dumps(payload, indent=2))
+        print(json.dumps(payload, indent=2, allow_nan=False))
     else:
-        print(text())
+        print(scrub(text()))
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> Parser:
+    """The ``brakelib`` parser with every subcommand."""
     from brakelib import __version__
-    from . import core
+    from . import core, dynamics, suppress
 
-    parser = argparse.ArgumentParser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model.")
+    parser = Parser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model. "
+                    "Run 'brakelib COMMAND --help' for a command's options.")
     parser.add_argument("--version", action="version", version=f"brakelib {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    sub.required = True
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an unexpected error")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     core.register(sub)
-    for modname in ("dynamics", "suppress"):
-        try:
-            mod = __import__(f"brakelib.cli.{modname}", fromlist=["register"])
-        except ModuleNotFoundError as e:
-            if e.name != f"brakelib.cli.{modname}":
-                raise
-            continue
-        mod.register(sub)
+    dynamics.register(sub)
+    suppress.register(sub)
     return parser
 
 
+def _check_outputs(args: argparse.Namespace) -> None:
+    check_output_path("-o", getattr(args, "output", None))
+    check_output_path("--csv", getattr(args, "csv", None), (".csv", ".txt"))
+    check_output_path("--plot", getattr(args, "plot", None), (".png", ".pdf", ".svg"))
+    paths = [p for p in (getattr(args, "output", None), getattr(args, "csv", None), getattr(args, "plot", None)) if p]
+    if len(set(paths)) < len(paths):
+        raise UsageError(f"-o/--csv/--plot: the same file is named twice ({', '.join(paths)})")
+
+
+def _numerical_failure(args: argparse.Namespace, e: BaseException) -> str:
+    changes = getattr(args, "changes", None)
+    named = changes.describe() if changes is not None and changes.values else "the preset's parameters"
+    return (f"the computation overflows or divides by zero ({type(e).__name__}: {e}) with {named}; "
+            "use values nearer the preset's (brakelib params lists them with their allowed ranges)")
+
+
+def _one_line(text: str) -> str:
+    return scrub("; ".join(line.strip() for line in str(text).strip().splitlines() if line.strip()))
+
+
+def _fail(prog: str, message: str, status: int = 2, kind: str = "error") -> int:
+    print(f"{prog}: {kind}: {_one_line(message)}", file=sys.stderr)
+    return status
+
+
+def _warn(prog: str, caught: list) -> None:
+    """Each distinct warning the command raised, one line each on stderr."""
+    for msg in dict.fromkeys(str(w.message) for w in caught):
+        print(f"{prog}: warning: {_one_line(msg)}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0, 1 or 2)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        args.func(args)
-    except UsageError as e:
-        print(f"brakelib {args.command}: error: {e}", file=sys.stderr)
+        args = parser.parse_args(argv)
+    except _ArgumentError as e:
+        print(_one_line(str(e)), file=sys.stderr)
         return 2
+    except SystemExit as e:  # --help, --version
+        return int(e.code or 0)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    prog = f"brakelib {args.command}"
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            _check_outputs(args)
+            args.func(args)
+    except UsageError as e:
+        return _fail(prog, str(e))
+    except (OverflowError, FloatingPointError, ZeroDivisionError) as e:
+        return _fail(prog, _numerical_failure(args, e))
+    except OSError as e:
+        return _fail(prog, (f"{e.filename}: " if e.filename else "") + str(e.strerror or e))
+    except ValueError as e:  # the library's input checks, brakelib.dynamics.budget.BudgetError
+        return _fail(prog, str(e))
+    except MemoryError:
+        return _fail(prog, "out of memory; ask for fewer samples or points")
+    except KeyboardInterrupt:
+        return _fail(prog, "interrupted", 130)
+    except Exception as e:  # noqa: BLE001 -- the one place unexpected errors are reported
+        if getattr(args, "debug", False):
+            traceback.print_exc()
+        return _fail(prog, f"{type(e).__name__}: {e} (rerun with --debug for the traceback)", 1, "internal error")
+    finally:
+        _warn(prog, caught)
     return 0
 
 

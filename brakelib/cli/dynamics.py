@@ -1,52 +1,163 @@
-"""``brakelib simulate``, ``lyapunov``, ``poincare``, ``bifurcation`` and ``onset``."""
+"""``brakelib simulate``, ``lyapunov``, ``poincare``, ``bifurcation`` and ``onset``.
+
+Each command validates its options (:mod:`brakelib.cli.validate`) and estimates its
+work (:mod:`brakelib.dynamics.budget`) before integrating; simulate, lyapunov,
+poincare and bifurcation also write ``--csv FILE`` and draw ``--plot FILE.png``
+(with :mod:`brakelib.book.plotting`).
+"""
 from __future__ import annotations
 
 import argparse
+import csv
 import math
+import warnings
 
 import numpy as np
 
-from . import UsageError, add_param_options, emit, params_from_args
+from brakelib.dynamics import budget
+from . import UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
+from .validate import SWEEPABLE, integer, number
 
-
-def _pos(name: str, v, allow_zero: bool = False):
-    if v is None:
-        return None
-    if not math.isfinite(v) or (v < 0 if allow_zero else v <= 0):
-        raise UsageError(f"--{name.replace('_', '-')}={v!r}: must be {'>= 0' if allow_zero else '> 0'}")
-    return v
+#: Numbers per output sample as JSON text (9 series of ~24 characters): the size
+#: bound of :func:`brakelib.dynamics.budget.check_samples` is applied to the text.
+_JSON_WIDTH = 9 * 3
+#: Upper bound of the section points, sweep steps and onset evaluations one
+#: command may ask for (each one integrates at least a natural period).
+MAX_COUNT = 10**7
 
 
 def _run(fn, *a, **k):
+    """Call the library; its RuntimeError (a divergent integration) is an input error."""
     try:
         return fn(*a, **k)
-    except ValueError as e:
-        raise UsageError(str(e)) from None
     except RuntimeError as e:
         raise UsageError(str(e)) from None
 
 
+def _default_dt(prm, dt):
+    from brakelib.model.equations import default_dt
+
+    return default_dt(prm) if dt is None else dt
+
+
+def _check_horizon(prm, dt: float, t_span: float, *, option: str, per_step: int = 1, rk4: bool = True) -> None:
+    """Refuse a step that does not advance time or a horizon beyond the step bound;
+    warn for a fixed step above the RK4 stability limit of the stick zone."""
+    from brakelib.model.equations import stick_rate
+
+    budget.check_step(dt, t_span, name="--dt")
+    if rk4:
+        budget.check_steps(t_span, dt, name=option, per_step=per_step)
+        budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
+
+
+def _fastest_period(prm) -> float:
+    """Shortest modal period bound 2 pi / sqrt(max((k_a + k_H)/m_a, (k_b + k_H)/m_b)), s."""
+    w2 = max((prm.k_a + prm.k_H) / prm.m_a, (prm.k_b + prm.k_H) / prm.m_b)
+    return 2 * math.pi / math.sqrt(w2)
+
+
+def oscillation(t: np.ndarray, v: np.ndarray, fastest_period: float) -> tuple[float | None, str | None]:
+    """Mean frequency (Hz) of the signal ``v(t)`` over the second half of the record,
+    from its upward crossings of the mid-range (linearly interpolated); None with a
+    reason when the samples are coarser than a quarter of ``fastest_period`` (s,
+    aliasing) or there are fewer than 3 crossings."""
+    if t.size < 3:
+        return None, "fewer than 3 samples"
+    spacing = (t[-1] - t[0]) / (t.size - 1)
+    if spacing > fastest_period / 4:
+        need = int(math.ceil(4 * (t[-1] - t[0]) / fastest_period)) + 1
+        return None, (f"samples {spacing:.3g} s apart, coarser than a quarter of the fastest modal period "
+                      f"{fastest_period:.3g} s; use --n-out >= {need} or a shorter record")
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    tt, vv = t[half], v[half]
+    s = vv - 0.5 * (vv.max() + vv.min())
+    if not np.any(s):
+        return None, "no oscillation (constant signal)"
+    i = np.nonzero((s[:-1] < 0) & (s[1:] >= 0))[0]
+    if i.size < 3:
+        return None, "fewer than 3 oscillations in the second half of the record"
+    tc = tt[i] - s[i] * (tt[i + 1] - tt[i]) / (s[i + 1] - s[i])
+    return float((i.size - 1) / (tc[-1] - tc[0])), None
+
+
+def _write_csv(path: str | None, header: list[str], rows) -> None:
+    """Rows of numbers (or text) as CSV; a non-finite number is an empty field."""
+    if path is None:
+        return
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for row in rows:
+            w.writerow(["" if isinstance(x, float) and not math.isfinite(x) else
+                        (repr(float(x)) if isinstance(x, (float, np.floating)) else x) for x in row])
+
+
+def _save_plot(path: str | None, draw) -> None:
+    """Draw with :mod:`brakelib.book.plotting` (``draw(plotting) -> figure``) into ``path``."""
+    if path is None:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from brakelib.book import plotting
+
+    plotting.use_style()
+    fig = draw(plotting)
+    try:
+        fig.savefig(path, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+
+
 def _simulate(args):
     from brakelib.model.equations import simulate
+    from brakelib.model.limit_cycle import simulated_amplitude
 
     prm = params_from_args(args)
-    _pos("t_end", args.t_end)
-    _pos("dt", args.dt)
-    _pos("t_transient", args.t_transient, True)
-    if args.n_out < 2:
-        raise UsageError(f"--n-out={args.n_out}: must be >= 2")
-    sim = _run(simulate, prm, args.t_end, dt=args.dt, method=args.method, n_out=args.n_out,
+    if not args.t_transient < args.t_end:
+        raise UsageError(f"--t-transient={args.t_transient:g}: must be < --t-end={args.t_end:g} (s)")
+    dt = _default_dt(prm, args.dt)
+    _check_horizon(prm, dt, args.t_end, option="--t-end", rk4=args.method == "rk4")
+    budget.check_samples(args.n_out, _JSON_WIDTH, name="--n-out")
+    sim = _run(simulate, prm, args.t_end, dt=dt, method=args.method, n_out=args.n_out,
                t_transient=args.t_transient)
+    freq, freq_reason = oscillation(sim.t, sim.v_a, _fastest_period(prm))
+    amp = simulated_amplitude(sim)
+    tail = sim.t >= sim.t[-1] - amp.window
+    y_amp = 0.5 * float(np.ptp(sim.y[tail, 0]))
+    separated = float(np.mean(sim.contact_force <= 0)) if prm.unilateral else 0.0
+    if sim.tensile_fraction > 0 and not prm.unilateral:
+        warnings.warn(f"the contact force N + F_N goes tensile (min {sim.min_contact_force:.4g} N, "
+                      f"{100 * sim.tensile_fraction:.3g}% of the samples): the bilateral model holds the pad on "
+                      "the disc; --set unilateral=true lets it separate", RuntimeWarning)
     payload = {"t": sim.t, "y_a": sim.y[:, 0], "y_b": sim.y[:, 1], "v_a": sim.y[:, 2], "v_b": sim.y[:, 3],
-               "zeta": sim.zeta, "mu": sim.mu, "steps": sim.steps, "dt": sim.dt, "method": sim.method,
-               "min_contact_force": sim.min_contact_force, "tensile_fraction": sim.tensile_fraction,
-               "negative_sliding_fraction": sim.negative_sliding_fraction, "params": prm.as_dict()}
-    payload = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in payload.items()}
+               "zeta": sim.zeta, "mu": sim.mu, "contact_force": sim.contact_force, "steps": sim.steps, "dt": sim.dt,
+               "method": sim.method, "squeal_frequency_hz": freq, "squeal_frequency_hz_reason": freq_reason,
+               "velocity_amplitude": amp.velocity_amplitude, "displacement_amplitude": y_amp,
+               "amplitude_window": amp.window, "min_contact_force": sim.min_contact_force,
+               "tensile_fraction": sim.tensile_fraction, "separated_fraction": separated,
+               "negative_sliding_fraction": sim.negative_sliding_fraction, "brake": args.brake,
+               "params": prm.as_dict()}
+    _write_csv(args.csv, ["t", "y_a", "y_b", "v_a", "v_b", "zeta", "mu", "contact_force"],
+               np.column_stack([sim.t, sim.y, sim.zeta, sim.mu, sim.contact_force]).tolist())
+    _save_plot(args.plot, lambda pl: pl.time_histories([sim], [f"{args.brake}, mu_s = {prm.mu_s:g}"]))
 
     def text():
-        return (f"{prm.name}: {sim.steps} steps of {sim.method} dt={sim.dt:.4g} s to t={args.t_end:g} s\n"
-                f"v_a range [{sim.y[:, 2].min():.4g}, {sim.y[:, 2].max():.4g}] m/s, "
-                f"negative sliding fraction {sim.negative_sliding_fraction:.3g}")
+        f = f"{freq:.6g} Hz" if freq is not None else f"undefined ({freq_reason})"
+        lines = [f"brake: {args.brake}   mu_s = {prm.mu_s:g}",
+                 f"{sim.method}: {sim.steps} steps, dt = {sim.dt:.4g} s, to t = {args.t_end:g} s; "
+                 f"{sim.t.size} samples from t = {args.t_transient:g} s",
+                 f"squeal frequency {f} (mid-range crossings of dy_a/dt over the second half)",
+                 f"squeal amplitude {amp.velocity_amplitude:.4g} m/s sprag velocity, {y_amp:.4g} m displacement "
+                 f"(half peak-to-peak over the last {amp.window:.4g} s)",
+                 f"v_a range [{sim.y[:, 2].min():.4g}, {sim.y[:, 2].max():.4g}] m/s, negative sliding fraction "
+                 f"{sim.negative_sliding_fraction:.3g}, min contact force {sim.min_contact_force:.4g} N"]
+        if prm.unilateral:
+            lines.append(f"pad separated from the disc in {100 * separated:.3g}% of the samples (unilateral contact)")
+        return "\n".join(lines)
 
     emit(args, payload, text)
 
@@ -55,67 +166,129 @@ def _lyapunov(args):
     from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
     prm = params_from_args(args)
-    _pos("t_transient", args.t_transient, True)
-    _pos("t_total", args.t_total)
-    _pos("dt", args.dt)
-    if args.renorm_every < 1 or args.n_blocks < 2:
-        raise UsageError("--renorm-every must be >= 1 and --n-blocks >= 2")
-    r = _run(lyapunov_spectrum, prm, t_transient=args.t_transient, t_total=args.t_total, dt=args.dt,
+    dt = _default_dt(prm, args.dt)
+    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total", per_step=5)
+    steps = args.t_total / dt
+    if args.renorm_every * args.n_blocks > steps:
+        raise UsageError(f"--n-blocks={args.n_blocks} blocks of --renorm-every={args.renorm_every} steps need "
+                         f"{args.renorm_every * args.n_blocks} steps, more than the {int(steps)} steps of --t-total="
+                         f"{args.t_total:g} s with dt={dt:.3g} s; lengthen --t-total or lower them")
+    r = _run(lyapunov_spectrum, prm, t_transient=args.t_transient, t_total=args.t_total, dt=dt,
              renorm_every=args.renorm_every, n_blocks=args.n_blocks)
-    payload = {**r.as_dict(), "params": prm.as_dict()}
+    payload = {**r.as_dict(), "lambda1": r.lambda1, "brake": args.brake, "params": prm.as_dict()}
+    n = r.exponents.size
+    _write_csv(args.csv, ["time"] + [f"lambda_{i + 1}" for i in range(n)],
+               np.column_stack([r.running_times, r.running]).tolist())
+    _save_plot(args.plot, lambda pl: pl.lyapunov_convergence([r], [f"{args.brake}, mu_s = {prm.mu_s:g}"]))
 
     def text():
-        lam = " ".join(f"{x:.6g}" for x in r.exponents)
-        err = " ".join(f"{x:.2g}" for x in r.stderr)
-        return (f"Lyapunov spectrum (1/s): [{lam}]  +- [{err}]\n"
-                f"bits/s: [{' '.join(f'{x:.6g}' for x in r.exponents_bits)}]\n"
-                f"Kaplan-Yorke dimension {r.kaplan_yorke_dimension:.4g}; sum {r.exponents.sum():.6g} vs "
-                f"mean trace {r.trace_mean:.6g}; chaotic: {r.chaotic} (sustained: {r.sustained})")
+        lam = " ".join(fmt(x) for x in r.exponents)
+        err = " ".join(fmt(x, ".2g") for x in r.stderr)
+        return (f"brake: {args.brake}   mu_s = {prm.mu_s:g}\n"
+                f"Lyapunov spectrum (1/s): [{lam}]  +- [{err}]\n"
+                f"bits/s: [{' '.join(fmt(x) for x in r.exponents_bits)}]\n"
+                f"Kaplan-Yorke dimension {fmt(r.kaplan_yorke_dimension, '.4g')}; sum {fmt(float(r.exponents.sum()))} "
+                f"vs mean trace {fmt(r.trace_mean)}; chaotic: {r.chaotic} (sustained: {r.sustained})")
 
     emit(args, payload, text)
 
 
+def _section_budget(prm, args, dt: float, count: int = 1) -> None:
+    """Work of ``count`` sections of n_points crossings: the library caps each at
+    20 natural periods per point after the transient."""
+    from brakelib.model.equations import natural_period
+
+    budget.check_samples(args.n_points, 5, name="--n-points")
+    span = args.t_transient + 20.0 * natural_period(prm) * args.n_points
+    budget.check_step(dt, span, name="--dt")
+    budget.check_steps(span * count, dt, name="the time to collect the sections (--t-transient, --n-points"
+                       + (", --steps)" if count > 1 else ")"))
+
+
 def _poincare(args):
+    from brakelib.dynamics.bifurcation import estimate_period
     from brakelib.dynamics.poincare import poincare_section
+    from brakelib.model.equations import stick_rate
 
     prm = params_from_args(args)
-    _pos("t_transient", args.t_transient, True)
-    _pos("dt", args.dt)
-    if args.n_points < 1:
-        raise UsageError(f"--n-points={args.n_points}: must be >= 1")
+    dt = _default_dt(prm, args.dt)
+    _section_budget(prm, args, dt)
+    budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
     sec = _run(poincare_section, prm, args.plane, args.value, args.direction, t_transient=args.t_transient,
-               n_points=args.n_points, dt=args.dt)
-    from brakelib.dynamics.bifurcation import estimate_period
-
+               n_points=args.n_points, dt=dt)
     per = estimate_period(sec.points, sec.index)
-    payload = {"plane": sec.plane, "value": sec.value, "direction": sec.direction, "times": sec.times.tolist(),
-               "points": sec.points.tolist(), "n_points": len(sec), "period": per,
-               "t_transient": sec.t_transient, "dt": sec.dt, "params": prm.as_dict()}
-    emit(args, payload, lambda: f"{len(sec)} crossings of {sec.plane} = {sec.value:g} (direction {sec.direction:+d}); "
-                                f"period estimate {per} (0 = aperiodic, -1 = too few points)")
+    ret = float(np.mean(np.diff(sec.times))) if len(sec) >= 2 else None
+    payload = {"plane": sec.plane, "value": sec.value, "direction": sec.direction, "times": sec.times,
+               "points": sec.points, "n_points": len(sec), "period": per, "mean_return_time": ret,
+               "return_frequency_hz": None if ret is None else 1.0 / ret,
+               "t_transient": sec.t_transient, "t_end": sec.t_end, "dt": sec.dt, "brake": args.brake,
+               "params": prm.as_dict()}
+    _write_csv(args.csv, ["t", "y_a", "y_b", "v_a", "v_b"], np.column_stack([sec.times, sec.points]).tolist())
+    x, y = ("y_a", "v_a") if sec.plane != "y_a" else ("y_b", "v_b")
+    _save_plot(args.plot, lambda pl: pl.poincare_maps([sec], [f"{args.brake}: {sec.plane} = {sec.value:g}"], x=x, y=y,
+                                                     ncols=1))
+
+    def text():
+        lines = [f"brake: {args.brake}   mu_s = {prm.mu_s:g}",
+                 f"{len(sec)} crossings of {sec.plane} = {sec.value:g} (direction {sec.direction:+d}) between "
+                 f"t = {sec.t_transient:g} and {sec.t_end:.6g} s; period estimate {per} "
+                 "(0 = aperiodic, -1 = too few points, -2 = still contracting)"]
+        if ret is not None:
+            lines.append(f"mean return time {ret:.6g} s ({1 / ret:.6g} Hz)")
+        if len(sec) < args.n_points:
+            lines.append(f"only {len(sec)} of {args.n_points} crossings within 20 natural periods per point: "
+                         "the orbit may not reach this plane")
+        return "\n".join(lines)
+
+    emit(args, payload, text)
+
+
+def _sweep_values(prm, param: str, lo: float, hi: float):
+    """Refuse a sweep whose ends are not valid parameter values, before any work."""
+    from brakelib.dynamics.bifurcation import param_setter
+
+    setter = param_setter(param)
+    for end, v in (("LO", lo), ("HI", hi)):
+        try:
+            setter(prm, v)
+        except ValueError as e:
+            raise UsageError(f"--range {end}={v:g} for --param {param}: {e}") from None
 
 
 def _bifurcation(args):
     from brakelib.dynamics.bifurcation import bifurcation_diagram
+    from brakelib.model.equations import stick_rate
 
     prm = params_from_args(args)
     lo, hi = args.range
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-        raise UsageError(f"--range {lo} {hi}: need lo <= hi")
-    if args.steps < 1:
-        raise UsageError(f"--steps={args.steps}: must be >= 1")
-    _pos("t_transient", args.t_transient, True)
+    if lo > hi:
+        raise UsageError(f"--range {lo:g} {hi:g}: need LO <= HI")
+    _sweep_values(prm, args.param, lo, hi)
+    dt = _default_dt(prm, args.dt)
+    _section_budget(prm, args, dt, count=args.steps)
+    budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
     values = np.linspace(lo, hi, args.steps)
     d = _run(bifurcation_diagram, prm, args.param, values, plane=args.plane, plane_value=args.value,
-             direction=args.direction, t_transient=args.t_transient, n_points=args.n_points, dt=args.dt,
+             direction=args.direction, t_transient=args.t_transient, n_points=args.n_points, dt=dt,
              lyapunov=args.lyapunov, continuation=args.continuation)
-    payload = {"param": d.param, "values": d.values.tolist(), "periods": d.periods.tolist(), "labels": d.labels,
-               "lambda1": d.lambda1.tolist(), "points": [p.tolist() for p in d.points], "plane": d.plane,
-               "plane_value": d.plane_value, "direction": d.direction, "params": prm.as_dict()}
+    payload = {"param": d.param, "values": d.values, "periods": d.periods, "labels": d.labels,
+               "lambda1": d.lambda1 if args.lyapunov else None,
+               "lambda1_reason": None if args.lyapunov else "not computed (use --lyapunov)",
+               "points": [p.tolist() for p in d.points], "plane": d.plane, "plane_value": d.plane_value,
+               "direction": d.direction, "brake": args.brake, "params": prm.as_dict()}
+    _write_csv(args.csv, [d.param, "period", "label", "lambda1", "y_a", "y_b", "v_a", "v_b"],
+               ([v, per, lab, lam, *pt] for v, per, lab, lam, pts in zip(d.values.tolist(), d.periods.tolist(),
+                                                                         d.labels, d.lambda1.tolist(), d.points)
+                for pt in (pts.tolist() or [[math.nan] * 4])))
+    coord = "y_a" if d.plane != "y_a" else "y_b"
+    _save_plot(args.plot, lambda pl: pl.bifurcation(d, coord=coord, xlabel=d.param,
+                                                   title=f"{args.brake}: {d.plane} = {d.plane_value:g}"))
 
     def text():
-        lines = [f"{'value':>10} {'period':>6} {'lambda1':>10}  label"]
-        lines += [f"{v:>10.5g} {p:>6d} {l:>10.4g}  {lab}" for v, p, l, lab in zip(d.values, d.periods, d.lambda1, d.labels)]
+        lines = [f"brake: {args.brake}   section {d.plane} = {fmt(d.plane_value, 'g')} (direction {d.direction:+d})",
+                 f"{d.param:>10} {'period':>6} {'lambda1':>10}  label"]
+        lines += [f"{v:>10.5g} {p:>6d} {(fmt(lam, '.4g') if args.lyapunov else '-'):>10}  {lab}"
+                  for v, p, lam, lab in zip(d.values, d.periods, d.lambda1, d.labels)]
         return "\n".join(lines)
 
     emit(args, payload, text)
@@ -126,57 +299,87 @@ def _onset(args):
 
     prm = params_from_args(args)
     lo, hi = args.range
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
-        raise UsageError(f"--range {lo} {hi}: need lo < hi")
-    _pos("tol", args.tol)
-    if args.n_coarse < 2:
-        raise UsageError("--n-coarse must be >= 2")
+    if not lo < hi:
+        raise UsageError(f"--range {lo:g} {hi:g}: need LO < HI")
+    _sweep_values(prm, args.param, lo, hi)
+    dt = _default_dt(prm, args.dt)
+    n_eval = args.n_coarse + max(0, math.ceil(math.log2(max((hi - lo) / args.tol, 1.0))))
+    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total", per_step=5)
+    budget.check_steps((args.t_transient + args.t_total) * n_eval, dt, per_step=5,
+                       name=f"{n_eval} spectra (--n-coarse, --tol) of --t-transient + --t-total")
     above = args.param != "damping" if args.chaos_below is None else not args.chaos_below
     r = _run(chaos_onset, prm, args.param, lo, hi, chaos_above=above, n_coarse=args.n_coarse, tol=args.tol,
-             t_transient=args.t_transient, t_total=args.t_total, dt=args.dt)
-    emit(args, {**r.as_dict(), "params": prm.as_dict()},
-         lambda: (f"chaos onset {r.param} = {r.value:.6g} (bracket {r.bracket[0]:.6g}..{r.bracket[1]:.6g}, tol {r.tolerance:g})"
-                  if r.found else f"no onset found: {r.reason}"))
+             t_transient=args.t_transient, t_total=args.t_total, dt=dt)
+    payload = {**r.as_dict(), "brake": args.brake, "params": prm.as_dict()}
+    if not r.found:
+        payload["value_reason"] = r.reason
+    emit(args, payload,
+         lambda: (f"brake: {args.brake}\nchaos onset {r.param} = {r.value:.6g} (bracket {r.bracket[0]:.6g}.."
+                  f"{r.bracket[1]:.6g}, tol {r.tolerance:g})" if r.found else
+                  f"brake: {args.brake}\nno onset found: {r.reason}"))
+
+
+_DT_HELP = "fixed RK4 step, s (default: the brake's default_dt, min(T/1600, 1/stick rate))"
 
 
 def _section_opts(p):
     p.add_argument("--plane", default="y_b", choices=["y_a", "y_b", "v_a", "v_b"], help="section coordinate")
-    p.add_argument("--value", type=float, default=None, help="plane value (default 0.6 fundamental, 0 real for y_b)")
+    p.add_argument("--value", type=number("--value"), default=None,
+                   help="plane value, m or m/s (default: the preset's plane, y_b = 0.6 fundamental, 0 real)")
     p.add_argument("--direction", type=int, default=1, choices=[-1, 0, 1], help="crossing direction (0 = both)")
-    p.add_argument("--n-points", type=int, default=128, help="section points to collect")
-    p.add_argument("--t-transient", type=float, default=300.0, help="discarded time, s")
-    p.add_argument("--dt", type=float, default=None, help="RK4 step, s (default model.default_dt)")
+    p.add_argument("--n-points", type=integer("--n-points", lo=1, hi=MAX_COUNT), default=128,
+                   help="section points to collect")
+    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
+                   help="discarded time, s")
+    p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
+
+
+def _sweep_param(p, extra: str):
+    p.add_argument("--param", default="mu_s", choices=SWEEPABLE, metavar="NAME",
+                   help=f"parameter to vary: {', '.join(SWEEPABLE)} ({extra})")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("simulate", help="integrate eqs. (1)-(5) and sample the trajectory")
+    pos = number("--t-end", lo=0, lo_open=True, unit="s")
+    p = sub.add_parser("simulate", help="integrate eqs. (1)-(5): squeal frequency, amplitude, contact diagnostics")
     add_param_options(p)
-    p.add_argument("--t-end", type=float, default=50.0, help="end time, s")
-    p.add_argument("--t-transient", type=float, default=0.0, help="start of sampling, s")
-    p.add_argument("--dt", type=float, default=None, help="step, s")
-    p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4")
-    p.add_argument("--n-out", type=int, default=2001, help="number of samples")
+    add_file_options(p)
+    p.add_argument("--t-end", type=pos, default=50.0, help="end time, s")
+    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=0.0,
+                   help="start of sampling, s")
+    p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None,
+                   help="step, s (rk4: fixed; dopri5: first try; default: the brake's default_dt)")
+    p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4", help="integrator")
+    p.add_argument("--n-out", type=integer("--n-out", lo=2), default=2001, help="number of samples")
     p.set_defaults(func=_simulate)
 
     p = sub.add_parser("lyapunov", help="full Lyapunov spectrum (1/s) and Kaplan-Yorke dimension")
     add_param_options(p)
-    p.add_argument("--t-transient", type=float, default=300.0, help="discarded time, s")
-    p.add_argument("--t-total", type=float, default=1500.0, help="measured time after the transient, s")
-    p.add_argument("--dt", type=float, default=None, help="RK4 step, s")
-    p.add_argument("--renorm-every", type=int, default=10, help="steps between Gram-Schmidt")
-    p.add_argument("--n-blocks", type=int, default=20, help="blocks for the standard error")
+    add_file_options(p)
+    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
+                   help="discarded time, s")
+    p.add_argument("--t-total", type=number("--t-total", lo=0, lo_open=True, unit="s"), default=1500.0,
+                   help="measured time after the transient, s")
+    p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
+    p.add_argument("--renorm-every", type=integer("--renorm-every", lo=1, hi=MAX_COUNT), default=10,
+                   help="steps between Gram-Schmidt")
+    p.add_argument("--n-blocks", type=integer("--n-blocks", lo=2, hi=MAX_COUNT), default=20,
+                   help="blocks for the standard error")
     p.set_defaults(func=_lyapunov)
 
-    p = sub.add_parser("poincare", help="Poincare section points")
+    p = sub.add_parser("poincare", help="Poincare section points and the mean return time")
     add_param_options(p)
+    add_file_options(p)
     _section_opts(p)
     p.set_defaults(func=_poincare)
 
     p = sub.add_parser("bifurcation", help="bifurcation diagram of Poincare points over one parameter")
     add_param_options(p)
-    p.add_argument("--param", default="mu_s", help="mu_s, damping, theta, theta_deg, p or any Params field")
-    p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"), default=[0.6, 0.9])
-    p.add_argument("--steps", type=int, default=11)
+    add_file_options(p)
+    _sweep_param(p, "damping scales c_a and c_b; p follows eq. 29")
+    p.add_argument("--range", type=number("--range"), nargs=2, metavar=("LO", "HI"), default=[0.6, 0.9],
+                   help="parameter range")
+    p.add_argument("--steps", type=integer("--steps", lo=1, hi=MAX_COUNT), default=11, help="values in the range")
     p.add_argument("--lyapunov", action="store_true", help="also compute lambda_1 to label aperiodic motion")
     p.add_argument("--continuation", action="store_true", help="start each value from the previous final state")
     _section_opts(p)
@@ -184,13 +387,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("onset", help="chaos onset: parameter where lambda_1 becomes positive")
     add_param_options(p)
-    p.add_argument("--param", default="mu_s", help="mu_s, damping, theta_deg, p, ...")
-    p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"), default=[0.6, 0.9])
-    p.add_argument("--n-coarse", type=int, default=7)
-    p.add_argument("--tol", type=float, default=0.005)
+    _sweep_param(p, "damping scales c_a and c_b")
+    p.add_argument("--range", type=number("--range"), nargs=2, metavar=("LO", "HI"), default=[0.6, 0.9],
+                   help="bracket searched")
+    p.add_argument("--n-coarse", type=integer("--n-coarse", lo=2, hi=MAX_COUNT), default=7,
+                   help="evenly spaced values tried first")
+    p.add_argument("--tol", type=number("--tol", lo=0, lo_open=True), default=0.005,
+                   help="bisection tolerance on the parameter")
     p.add_argument("--chaos-below", action="store_true", default=None,
                    help="chaos below the onset (default: only for --param damping)")
-    p.add_argument("--t-transient", type=float, default=300.0)
-    p.add_argument("--t-total", type=float, default=1000.0)
-    p.add_argument("--dt", type=float, default=None)
+    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
+                   help="discarded time per evaluation, s")
+    p.add_argument("--t-total", type=number("--t-total", lo=0, lo_open=True, unit="s"), default=1000.0,
+                   help="measured time per evaluation, s")
+    p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
     p.set_defaults(func=_onset)

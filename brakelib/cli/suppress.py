@@ -3,30 +3,15 @@ needed to push mu_crit above a target."""
 from __future__ import annotations
 
 import argparse
-import math
 
 from . import UsageError, add_param_options, emit, params_from_args
-
-
-def _positive_finite(option: str, text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise UsageError(f"{option} {text!r}: must be a positive finite number") from None
-    if not (math.isfinite(v) and v > 0):
-        raise UsageError(f"{option} {text!r}: must be a positive finite number")
-    return v
+from .validate import number
 
 
 def _suppress(args: argparse.Namespace) -> None:
-    from brakelib.design.suppression import CRITERIA, TABLE2_PARAMETERS, smallest_combined_change, suppression_table
+    from brakelib.design.suppression import TABLE2_PARAMETERS, smallest_combined_change, suppression_table
 
-    if args.criterion not in CRITERIA:
-        raise UsageError(f"--criterion {args.criterion!r}: must be one of {', '.join(CRITERIA)}")
-    target = _positive_finite("--target", args.target)
-    max_factor = _positive_finite("--max-factor", args.max_factor)
-    if not max_factor > 1:
-        raise UsageError(f"--max-factor {args.max_factor!r}: must be > 1")
+    target, max_factor = args.target, args.max_factor
     names = TABLE2_PARAMETERS
     if args.parameters:
         names = tuple(n.strip() for n in args.parameters.split(",") if n.strip())
@@ -44,7 +29,7 @@ def _suppress(args: argparse.Namespace) -> None:
     prm = params_from_args(args)
     if args.damping_scale is not None:
         try:
-            prm = prm.with_damping(_positive_finite("--damping-scale", args.damping_scale))
+            prm = prm.with_damping(args.damping_scale)
         except ValueError as e:
             raise UsageError(f"--damping-scale: {e}") from None
     try:
@@ -60,12 +45,13 @@ def _suppress(args: argparse.Namespace) -> None:
         raise UsageError(str(e)) from None
     payload = table.as_dict()
     payload["preset"] = prm.name
+    payload["brake"] = args.brake
     payload["params"] = prm.as_dict()
     if comb is not None:
         payload["combined"] = comb.as_dict()
 
     def text() -> str:
-        out = [f"brake: {prm.name}", table.text(), f"(runtime {table.runtime_s:.1f} s)"]
+        out = [f"brake: {args.brake}", table.text(), f"(runtime {table.runtime_s:.1f} s)"]
         if comb is not None:
             if comb.feasible:
                 ch = ", ".join(f"{k} {v:+.1f}%" for k, v in comb.changes_pct.items())
@@ -78,19 +64,22 @@ def _suppress(args: argparse.Namespace) -> None:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("suppress", help="Table 2: % change of each parameter that lifts mu_crit above a target")
+    p = sub.add_parser("suppress", help="Table 2: %% change of each parameter that lifts mu_crit above a target")
     add_param_options(p)
-    p.add_argument("--target", default="1.0", help="mu_crit to reach (default 1.0, as Table 2)")
-    p.add_argument("--criterion", default="negative-sliding",
-                   help="negative-sliding (eq. 21, default, as Table 2) or stiffness (eq. 19)")
+    p.add_argument("--target", type=number("--target", lo=0, lo_open=True), default=1.0,
+                   help="mu_crit to reach (as Table 2)")
+    p.add_argument("--criterion", default="negative-sliding", choices=("negative-sliding", "stiffness"),
+                   help="negative-sliding (eq. 21, as Table 2) or stiffness (eq. 19)")
     p.add_argument("--parameters", metavar="A,B,...", help="only these rows (default: all of Table 2)")
-    p.add_argument("--damping-scale", default=None, metavar="S",
-                   help="multiply c_a and c_b by S first (the paper's Table 2 uses --preset real --damping-scale 0.1)")
-    p.add_argument("--max-factor", default="1e4", help="largest scale factor searched (default 1e4)")
+    p.add_argument("--damping-scale", type=number("--damping-scale", lo=0, lo_open=True), default=None, metavar="S",
+                   help="multiply c_a and c_b by S first (the paper's Table 2 uses --preset real --damping-scale 0.1; "
+                        "default: 1)")
+    p.add_argument("--max-factor", type=number("--max-factor", lo=1, lo_open=True), default=1e4,
+                   help="largest scale factor searched")
     p.add_argument("--vary-k-mu2", action="store_true",
                    help="let k_mu2 follow eq. (22) as mu varies (Table 2 holds it constant)")
     p.add_argument("--no-negative-sliding", choices=("suppressed", "not-suppressed"), default="suppressed",
-                   help="how to count V_c,o <= zeta_c V (no negative sliding possible); default suppressed")
+                   help="how to count V_c,o <= zeta_c V (no negative sliding possible)")
     p.add_argument("--combined", metavar="A,B,...",
-                   help="also the smallest combined change of these parameters (each within +-50%%)")
+                   help="also the smallest combined change of these parameters (each within +-50%%); default: none")
     p.set_defaults(func=_suppress)
