@@ -135,14 +135,14 @@ def params_from_args(args: argparse.Namespace) -> Params:
 
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
-        out = {}
+        out = {k: _jsonable(v) for k, v in obj.items()}
         for k, v in obj.items():
-            val = _jsonable(v)
-            out[k] = val
             reason_key = f"{k}_reason"
-            if isinstance(v, float) and not math.isfinite(v) and not obj.get(reason_key):
+            if out.get(reason_key) or k.endswith("_reason"):
+                continue
+            if isinstance(v, float) and not math.isfinite(v):
                 out[reason_key] = f"undefined: the computed value is not finite ({v}) for these parameters"
-            elif _has_nonfinite(v) and not obj.get(reason_key):
+            elif _has_nonfinite(v):
                 out[reason_key] = "null entries are undefined (not computed, or not finite for these parameters)"
         return out
     if isinstance(obj, (list, tuple)):
@@ -169,9 +169,12 @@ def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> No
     Non-finite numbers become null (JSON, with a reason) or "undefined" (text)."""
     payload = _jsonable(payload)
     if getattr(args, "output", None):
-        with open(args.output, "w") as fh:
-            json.dump(payload, fh, indent=2, allow_nan=False)
-            fh.write("\n")
+        try:
+            with open(args.output, "w") as fh:
+                json.dump(payload, fh, indent=2, allow_nan=False)
+                fh.write("\n")
+        except OSError as e:
+            raise UsageError(f"-o {args.output}: {e.strerror or e}") from None
     if args.json:
         print(json.dumps(payload, indent=2, allow_nan=False))
     else:
@@ -211,18 +214,24 @@ def _numerical_failure(args: argparse.Namespace, e: BaseException) -> str:
 
 
 def _one_line(text: str) -> str:
-    return scrub("; ".join(line.strip() for line in str(text).strip().splitlines() if line.strip()))
+    return "; ".join(line.strip() for line in str(text).strip().splitlines() if line.strip())
 
 
-def _fail(prog: str, message: str, status: int = 2, kind: str = "error") -> int:
-    print(f"{prog}: {kind}: {_one_line(message)}", file=sys.stderr)
-    return status
+_FP_WARNING = re.compile(r"^(overflow|invalid value|divide by zero|underflow) encountered")
 
 
-def _warn(prog: str, caught: list) -> None:
-    """Each distinct warning the command raised, one line each on stderr."""
-    for msg in dict.fromkeys(str(w.message) for w in caught):
-        print(f"{prog}: warning: {_one_line(msg)}", file=sys.stderr)
+def _warnings(args: argparse.Namespace, caught: list) -> list[str]:
+    """Each distinct warning the command raised, as one line; numpy's floating-point
+    warnings become one line naming the parameters the user changed."""
+    lines, fp = [], []
+    for msg in dict.fromkeys(_one_line(str(w.message)) for w in caught):
+        (fp if _FP_WARNING.match(msg) else lines).append(msg)
+    if fp:
+        changes = getattr(args, "changes", None)
+        named = changes.describe() if changes is not None and changes.values else "the preset's parameters"
+        lines.append(f"intermediate results overflow or are undefined ({'; '.join(fp)}) with {named}; "
+                     "such results are reported as undefined")
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -241,31 +250,36 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     prog = f"brakelib {args.command}"
     caught: list = []
+    status, kind, message = 0, "error", ""
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             _check_outputs(args)
             args.func(args)
     except UsageError as e:
-        return _fail(prog, str(e))
+        status, message = 2, str(e)
     except (OverflowError, FloatingPointError, ZeroDivisionError) as e:
-        return _fail(prog, _numerical_failure(args, e))
+        status, message = 2, _numerical_failure(args, e)
     except OSError as e:
-        return _fail(prog, (f"{e.filename}: " if e.filename else "") + str(e.strerror or e))
+        status, message = 2, (f"{e.filename}: " if e.filename else "") + str(e.strerror or e)
     except ValueError as e:  # the library's input checks, brakelib.dynamics.budget.BudgetError
-        return _fail(prog, str(e))
+        status, message = 2, str(e)
     except MemoryError:
-        return _fail(prog, "out of memory; ask for fewer samples or points")
+        status, message = 2, "out of memory; ask for fewer samples or points"
     except KeyboardInterrupt:
-        return _fail(prog, "interrupted", 130)
+        status, kind, message = 130, "interrupted", "stopped by the user"
     except Exception as e:  # noqa: BLE001 -- the one place unexpected errors are reported
         if getattr(args, "debug", False):
             traceback.print_exc()
-        return _fail(prog, f"{type(e).__name__}: {e} (rerun with --debug for the traceback)", 1, "internal error")
-    finally:
-        _warn(prog, caught)
-    return 0
-
+        status, kind, message = 1, "internal error", f"{type(e).__name__}: {e} (rerun with --debug for the traceback)"
+    notes = _warnings(args, caught)
+    if status:  # one line: the error, with what the command warned about before failing
+        if notes and status != 2 or notes and not message.startswith("the computation overflows"):
+            message += " (after warning: " + "; ".join(notes) + ")"
+        print(f"{prog}: {kind}: {_one_line(message)}", file=sys.stderr)
+    for line in notes if not status else []:
+        print(f"{prog}: warning: {line}", file=sys.stderr)
+    return status
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -40,14 +40,19 @@ def _default_dt(prm, dt):
     return default_dt(prm) if dt is None else dt
 
 
-def _check_horizon(prm, dt: float, t_span: float, *, option: str, per_step: int = 1, rk4: bool = True) -> None:
-    """Refuse a step that does not advance time or a horizon beyond the step bound;
-    warn for a fixed step above the RK4 stability limit of the stick zone."""
+def _check_horizon(prm, dt: float, t_span: float, *, option: str, user_dt: bool, per_step: int = 1,
+                   rk4: bool = True) -> None:
+    """Refuse a step that does not advance time or a horizon beyond the step bound
+    (naming --dt if the user gave it, else the horizon); warn for a fixed step above
+    the RK4 stability limit of the stick zone."""
     from brakelib.model.equations import stick_rate
 
-    budget.check_step(dt, t_span, name="--dt")
+    checks = [lambda: budget.check_step(dt, t_span, name="--dt")]
     if rk4:
-        budget.check_steps(t_span, dt, name=option, per_step=per_step)
+        checks.append(lambda: budget.check_steps(t_span, dt, name=option, per_step=per_step))
+    for check in checks if user_dt else checks[::-1]:
+        check()
+    if rk4:
         budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
 
 
@@ -120,7 +125,7 @@ def _simulate(args):
     if not args.t_transient < args.t_end:
         raise UsageError(f"--t-transient={args.t_transient:g}: must be < --t-end={args.t_end:g} (s)")
     dt = _default_dt(prm, args.dt)
-    _check_horizon(prm, dt, args.t_end, option="--t-end", rk4=args.method == "rk4")
+    _check_horizon(prm, dt, args.t_end, option="--t-end", user_dt=args.dt is not None, rk4=args.method == "rk4")
     budget.check_samples(args.n_out, _JSON_WIDTH, name="--n-out")
     sim = _run(simulate, prm, args.t_end, dt=dt, method=args.method, n_out=args.n_out,
                t_transient=args.t_transient)
@@ -167,7 +172,8 @@ def _lyapunov(args):
 
     prm = params_from_args(args)
     dt = _default_dt(prm, args.dt)
-    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total", per_step=5)
+    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total",
+                   user_dt=args.dt is not None, per_step=5)
     steps = args.t_total / dt
     if args.renorm_every * args.n_blocks > steps:
         raise UsageError(f"--n-blocks={args.n_blocks} blocks of --renorm-every={args.renorm_every} steps need "
@@ -200,9 +206,11 @@ def _section_budget(prm, args, dt: float, count: int = 1) -> None:
 
     budget.check_samples(args.n_points, 5, name="--n-points")
     span = args.t_transient + 20.0 * natural_period(prm) * args.n_points
-    budget.check_step(dt, span, name="--dt")
-    budget.check_steps(span * count, dt, name="the time to collect the sections (--t-transient, --n-points"
-                       + (", --steps)" if count > 1 else ")"))
+    what = "the section time (--t-transient, --n-points" + (", --steps)" if count > 1 else ")")
+    checks = [lambda: budget.check_step(dt, span, name="--dt"),
+              lambda: budget.check_steps(span * count, dt, name=what)]
+    for check in checks if args.dt is not None else checks[::-1]:
+        check()
 
 
 def _poincare(args):
@@ -304,7 +312,8 @@ def _onset(args):
     _sweep_values(prm, args.param, lo, hi)
     dt = _default_dt(prm, args.dt)
     n_eval = args.n_coarse + max(0, math.ceil(math.log2(max((hi - lo) / args.tol, 1.0))))
-    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total", per_step=5)
+    _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total",
+                   user_dt=args.dt is not None, per_step=5)
     budget.check_steps((args.t_transient + args.t_total) * n_eval, dt, per_step=5,
                        name=f"{n_eval} spectra (--n-coarse, --tol) of --t-transient + --t-total")
     above = args.param != "damping" if args.chaos_below is None else not args.chaos_below

@@ -29,6 +29,7 @@ EXTRA_NAMES = {
     "theta_A_deg": "0 <= theta_A_deg < 90 (degrees)",
     "unilateral": "true or false",
 }
+_DEGREES = {"theta_deg": lambda v: 0 < v < 90, "theta_A_deg": lambda v: 0 <= v < 90}
 #: Pairs of names that set the same field (radians, degrees).
 _SAME_FIELD = (("theta", "theta_deg"), ("theta_A", "theta_A_deg"))
 #: Parameters a sweep (bifurcation, onset) can vary continuously, with what they mean.
@@ -73,16 +74,17 @@ def number(option: str, *, lo: float | None = None, hi: float | None = None, lo_
         parts.append(f"{'>' if lo_open else '>='} {lo:g}")
     if hi is not None:
         parts.append(f"{'<' if hi_open else '<='} {hi:g}")
-    rule = " and ".join(parts) or "finite"
-    rule_u = rule + (f" ({unit})" if unit else "")
+    rule = " and ".join(parts)
+    rule_u = (rule + (f" ({unit})" if unit else "")).strip()
 
     def parse(text: str) -> float:
         try:
             v = _to_float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number; must be {rule_u}") from None
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; must be a finite number {rule_u}".rstrip()) \
+                from None
         if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number {rule_u}")
+            raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number {rule_u}".rstrip())
         if lo is not None and (v <= lo if lo_open else v < lo):
             raise argparse.ArgumentTypeError(f"{text!r}: must be {rule_u}")
         if hi is not None and (v >= hi if hi_open else v > hi):
@@ -150,6 +152,8 @@ def _value(name: str, value: Any, where: str, text: bool = False) -> Any:
             raise UsageError(f"{where}: {name}={value}: too large for a float; allowed: {rule}") from None
     if not math.isfinite(v):
         raise UsageError(f"{where}: {name}={value!r}: must be finite; allowed: {rule}")
+    if name in _DEGREES and not _DEGREES[name](v):
+        raise UsageError(f"{where}: {name}={value!r}: must be {rule}")
     return v
 
 
@@ -233,7 +237,8 @@ def read_params_file(path: str, changes: ParamChanges) -> str | None:
         data = table
     for k, v in data.items():
         if isinstance(v, dict):
-            raise UsageError(f"{where}: [{k}] is a table; the file holds NAME = VALUE lines or one [params] table")
+            raise UsageError(f"{where}: table [{k}] is not allowed: the file must hold NAME = VALUE lines or one "
+                             "[params] table of them")
         _known(k, where)
         changes.add(k, _value(k, v, where), where)
     if preset is not None and not isinstance(preset, str):

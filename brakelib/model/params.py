@@ -58,15 +58,23 @@ _POSITIVE = ("m_a", "m_b", "k_a", "k_b", "k_H", "N", "V", "alpha_mu", "beta_mu",
 _NONNEG = ("c_a", "c_b")
 
 
+def _rule(name: str) -> str:
+    """The allowed range of field ``name`` with its unit, for messages."""
+    f = FIELDS[name]
+    return f.allowed + ("" if f.unit == "1" else f" ({f.unit})")
+
+
 def _check_float(name: str, value: Any) -> float:
     if isinstance(value, bool):
-        raise ValueError(f"{name}={value!r}: must be a number ({FIELDS[name].allowed})")
+        raise ValueError(f"{name}={value!r}: must be a number, {_rule(name)}")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r}: must be a number ({FIELDS[name].allowed})") from None
+        raise ValueError(f"{name}={value!r}: must be a number, {_rule(name)}") from None
+    except OverflowError:
+        raise ValueError(f"{name}={value!r}: too large for a float; must be {_rule(name)}") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name}={value!r}: must be finite ({FIELDS[name].allowed})")
+        raise ValueError(f"{name}={value!r}: must be finite, {_rule(name)}")
     return v
 
 
@@ -134,20 +142,15 @@ class Params:
     def __post_init__(self) -> None:
         for k in FIELDS:
             object.__setattr__(self, k, _check_float(k, getattr(self, k)))
-        for k in _POSITIVE:
-            if not getattr(self, k) > 0:
-                raise ValueError(f"{k}={getattr(self, k)!r}: must be > 0")
-        for k in _NONNEG:
-            if not getattr(self, k) >= 0:
-                raise ValueError(f"{k}={getattr(self, k)!r}: must be >= 0")
-        if not 0 < self.theta < math.pi / 2:
-            raise ValueError(f"theta={self.theta!r}: must satisfy 0 < theta < pi/2 (radians)")
-        if not 0 <= self.theta_A < math.pi / 2:
-            raise ValueError(f"theta_A={self.theta_A!r}: must satisfy 0 <= theta_A < pi/2 (radians)")
-        if not 0 < self.mu_k < 1:
-            raise ValueError(f"mu_k={self.mu_k!r}: must satisfy 0 < mu_k < 1")
-        if self.delta_a not in (-1.0, 1.0):
-            raise ValueError(f"delta_a={self.delta_a!r}: must be -1 or +1")
+        ok = {k: getattr(self, k) > 0 for k in _POSITIVE}
+        ok.update({k: getattr(self, k) >= 0 for k in _NONNEG})
+        ok["theta"] = 0 < self.theta < math.pi / 2
+        ok["theta_A"] = 0 <= self.theta_A < math.pi / 2
+        ok["mu_k"] = 0 < self.mu_k < 1
+        ok["delta_a"] = self.delta_a in (-1.0, 1.0)
+        for k in FIELDS:
+            if not ok[k]:
+                raise ValueError(f"{k}={getattr(self, k)!r}: must be {_rule(k)}")
         if not isinstance(self.unilateral, bool):
             raise ValueError(f"unilateral={self.unilateral!r}: must be true or false")
 
@@ -181,7 +184,12 @@ class Params:
             if deg in changes:
                 if rad in changes:
                     raise ValueError(f"give {rad} or {deg}, not both")
-                changes[rad] = math.radians(_check_float(rad, changes.pop(deg)))
+                value = changes.pop(deg)
+                try:
+                    changes[rad] = math.radians(_check_float(rad, value))
+                except ValueError:
+                    raise ValueError(f"{deg}={value!r}: must be a finite number of degrees, "
+                                     f"{FIELDS[rad].allowed.replace(rad, deg).replace('pi/2', '90')}") from None
         allowed = set(FIELDS) | {"unilateral", "name"}
         for k in changes:
             if k not in allowed:
@@ -190,9 +198,7 @@ class Params:
                 )
         base = self
         if "p" in changes:
-            p_new = _check_float("p", changes.pop("p"))
-            if not p_new > 0:
-                raise ValueError(f"p={p_new!r}: must be > 0")
+            p_new = changes.pop("p")
             explicit = {k: changes[k] for k in ("k_H", "k_b", "m_b") if k in changes}
             base = self.at_pressure(p_new)
             changes.update(explicit)
@@ -204,15 +210,18 @@ class Params:
         """The same brake at brake pressure ``p`` (psi), using ``model`` (eq. 29)."""
         p = _check_float("p", p)
         if not p > 0:
-            raise ValueError(f"p={p!r}: must be > 0")
+            raise ValueError(f"p={p!r}: must be {_rule('p')}")
         return dataclasses.replace(self, p=p, **model.scale(self, p))
 
     def with_damping(self, scale: float) -> "Params":
         """Both modal dampings multiplied by ``scale`` (so c_b / c_a is kept, e.g.
         3.613 for the real brake as in section 3.2)."""
-        scale = float(scale)
+        try:
+            scale = float(scale)
+        except (TypeError, ValueError, OverflowError):
+            raise ValueError(f"damping scale={scale!r}: must be a finite number >= 0") from None
         if not (math.isfinite(scale) and scale >= 0):
-            raise ValueError(f"damping scale={scale!r}: must be >= 0")
+            raise ValueError(f"damping scale={scale!r}: must be a finite number >= 0")
         return dataclasses.replace(self, c_a=self.c_a * scale, c_b=self.c_b * scale)
 
     def as_system(self):

@@ -119,12 +119,21 @@ def theta_A_candidates() -> dict[str, float]:
 FUNDAMENTAL_THETA_A = "text"
 
 
-def fundamental(theta_A: str | float = FUNDAMENTAL_THETA_A, **changes: Any) -> Params:
+def fundamental(theta_A: str | float | None = None, **changes: Any) -> Params:
     """Table 1, first column: the fundamental two-mode model [21, 28, 18].
 
-    ``theta_A`` is a candidate name of :func:`theta_A_candidates` or a value in rad.
+    ``theta_A`` is a candidate name of :func:`theta_A_candidates` or a value in rad
+    (default :data:`FUNDAMENTAL_THETA_A`); ``theta_A_deg`` may replace it, not join it.
     """
-    th = theta_A_candidates()[theta_A] if isinstance(theta_A, str) else float(theta_A)
+    if theta_A is not None and "theta_A_deg" in changes:
+        raise ValueError("give theta_A or theta_A_deg, not both")
+    theta_A = FUNDAMENTAL_THETA_A if theta_A is None else theta_A
+    if isinstance(theta_A, str):
+        candidates = theta_A_candidates()
+        if theta_A not in candidates:
+            raise ValueError(f"theta_A={theta_A!r}: must be a value in rad or one of {', '.join(candidates)}")
+        theta_A = candidates[theta_A]
+    th = theta_A
     p = _fundamental_table(th)
     return p.replace(name="fundamental", **changes) if changes else p
 
