@@ -128,12 +128,7 @@ def fundamental(theta_A: str | float | None = None, **changes: Any) -> Params:
     if theta_A is not None and "theta_A_deg" in changes:
         raise ValueError("give theta_A or theta_A_deg, not both")
     theta_A = FUNDAMENTAL_THETA_A if theta_A is None else theta_A
-    if isinstance(theta_A, str):
-        candidates = theta_A_candidates()
-        if theta_A not in candidates:
-            raise ValueError(f"theta_A={theta_A!r}: must be a value in rad or one of {', '.join(candidates)}")
-        theta_A = candidates[theta_A]
-    th = theta_A
+    th = theta_A_candidates()[theta_A] if isinstance(theta_A, str) else float(theta_A)
     p = _fundamental_table(th)
     return p.replace(name="fundamental", **changes) if changes else p
 
