@@ -22,6 +22,7 @@ import traceback
 import warnings
 from typing import Any, Callable, Sequence
 
+from brakelib.dynamics.budget import BudgetError
 from brakelib.model.presets import PRESETS, Params, preset
 
 from .validate import ParamChanges, UsageError, check_output_path, parse_set, read_params_file
@@ -141,7 +142,8 @@ def _jsonable(obj: Any) -> Any:
             if out.get(reason_key) or k.endswith("_reason"):
                 continue
             if isinstance(v, float) and not math.isfinite(v):
-                out[reason_key] = f"undefined: the computed value is not finite ({v}) for these parameters"
+                what = "not a number" if math.isnan(v) else "infinite"
+                out[reason_key] = f"undefined: the computed value is {what} for these parameters"
             elif _has_nonfinite(v):
                 out[reason_key] = "null entries are undefined (not computed, or not finite for these parameters)"
         return out
@@ -262,8 +264,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         status, message = 2, _numerical_failure(args, e)
     except OSError as e:
         status, message = 2, (f"{e.filename}: " if e.filename else "") + str(e.strerror or e)
-    except ValueError as e:  # the library's input checks, brakelib.dynamics.budget.BudgetError
+    except BudgetError as e:  # names the option already
         status, message = 2, str(e)
+    except ValueError as e:  # the library's input checks: say which parameters the user changed
+        changes = getattr(args, "changes", None)
+        extra = f" (with {changes.describe()})" if changes is not None and changes.values else ""
+        status, message = 2, str(e) + extra
     except MemoryError:
         status, message = 2, "out of memory; ask for fewer samples or points"
     except KeyboardInterrupt:

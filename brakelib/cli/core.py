@@ -49,17 +49,15 @@ def squeal_prediction(prm: Params) -> dict:
     from brakelib.model.stability import modal_analysis
 
     out: dict = {"squeal_frequency_hz": None, "squeal_frequency_hz_reason": None, "growth_rate": None,
+                 "growth_rate_reason": None,
                  "limit_cycle_velocity_amplitude": None, "limit_cycle_displacement_amplitude": None,
                  "limit_cycle_reason": None}
     try:
         ma = modal_analysis(prm)
-        omega = math.sqrt(abs(ma.lam2[ma.unstable_mode].real))
-        out["squeal_frequency_hz"] = omega / (2 * math.pi) if math.isfinite(omega) else None
-        out["growth_rate"] = ma.sigma if math.isfinite(ma.sigma) else None
-        if out["squeal_frequency_hz"] is None:
-            out["squeal_frequency_hz_reason"] = "the modal frequency is not finite for these parameters"
+        out["squeal_frequency_hz"] = math.sqrt(abs(ma.lam2[ma.unstable_mode].real)) / (2 * math.pi)
+        out["growth_rate"] = ma.sigma  # a non-finite value becomes null with a reason in the output
     except (ValueError, ArithmeticError) as e:
-        out["squeal_frequency_hz_reason"] = str(e)
+        out["squeal_frequency_hz_reason"] = out["growth_rate_reason"] = str(e)
     try:
         lc = limit_cycle(prm)
         if lc.exists:
@@ -91,8 +89,9 @@ def _criteria(args: argparse.Namespace) -> None:
             if out.get(k + "_reason"):
                 lines.append(f"{'':<26} ({out[k + '_reason']})")
         f = squeal["squeal_frequency_hz"]
-        lines.append(f"{'squeal frequency':<26} {fmt(f, '.6g'):>14} Hz (linear, eq. 13)" if f is not None else
-                     f"{'squeal frequency':<26} {'none':>14} ({squeal['squeal_frequency_hz_reason']})")
+        lines.append(f"{'squeal frequency':<26} {fmt(f, '.6g'):>14} Hz (linear, eq. 13)" if f is not None and
+                     math.isfinite(f) else
+                     f"{'squeal frequency':<26} {'none':>14} ({squeal['squeal_frequency_hz_reason'] or 'not finite'})")
         a = squeal["limit_cycle_velocity_amplitude"]
         if a is not None:
             lines.append(f"{'squeal amplitude':<26} {fmt(a, '.4g'):>14} m/s sprag velocity, "
