@@ -229,3 +229,83 @@ def test_criteria_with_theta_A_zero(capsys):
     assert rc == 0
     d = json.loads(out)
     assert d["k_mu2"] is None and d["mu_crit_negative_sliding"] is None
+
+
+# ---------------------------------------------------------------------------
+# what the outputs say
+def test_criteria_verdict_line(capsys):
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--json")
+    d = json.loads(out)
+    lowest = min(d["mu_crit_stiffness"], d["mu_crit_negative_sliding"])
+    assert d["mu_crit"] == lowest
+    assert d["verdict"] == f"mu_s = 0.8 above mu_crit = {lowest:.4g} (eq. 19, stiffness coupling): chaotic squeal possible"
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real")
+    assert out.strip().splitlines()[-1] == "verdict: " + d["verdict"]
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--set", "mu_s=0.3", "--json")
+    assert json.loads(out)["verdict"].endswith("no chaotic squeal predicted")
+    # k_a/m_a < k_b/m_b: eq. (19) has no root; the fundamental nominal case has no eq. (21) root either
+    rc, out, _ = run_main(capsys, "criteria", "--set", "k_a=1", "--json")
+    d = json.loads(out)
+    if d["mu_crit_stiffness"] is None and d["mu_crit_negative_sliding"] is None:
+        assert d["mu_crit"] is None and "neither criterion exists" in d["verdict"]
+
+
+@pytest.mark.parametrize("prm", [presets.real(), presets.real().with_damping(0.1), presets.fundamental(),
+                                 presets.fundamental(mu_s=0.85)], ids=["real", "real10", "fund", "fund085"])
+def test_squeal_frequency_matches_numerical_eigenvalues(prm):
+    """The linear squeal frequency of eq. (13)'s modes against numpy.linalg.eig of the
+    4 x 4 system: the eigenvalue with the largest real part."""
+    import numpy as np
+
+    from brakelib.cli.core import squeal_prediction
+    from brakelib.model.stability import full_eigenvalues
+
+    ev = full_eigenvalues(prm)
+    want = abs(ev[np.argmax(ev.real)].imag) / (2 * np.pi)
+    assert squeal_prediction(prm)["squeal_frequency_hz"] == pytest.approx(want, rel=0.02)
+
+
+def test_criteria_text_gives_frequency_and_amplitude(capsys):
+    rc, out, _ = run_main(capsys, "criteria", "--json")
+    d = json.loads(out)
+    rc, text, _ = run_main(capsys, "criteria")
+    assert f"{d['squeal_frequency_hz']:.6g} Hz" in text
+    assert f"{d['limit_cycle_velocity_amplitude']:.4g} m/s" in text
+
+
+def test_brake_from_a_file_is_named_by_the_file(tmp_path, capsys):
+    f = tmp_path / "my_brake.toml"
+    f.write_text('preset = "real"\nc_a = 360.0\nc_b = 1300.0\n')
+    for command in ("params", "criteria"):
+        rc, out, _ = run_main(capsys, command, "--params", str(f))
+        assert rc == 0 and out.splitlines()[0].startswith(f"brake: {f} (from preset real)"), out
+        assert "brake: real " not in out
+        rc, out, _ = run_main(capsys, command, "--params", str(f), "--json")
+        assert json.loads(out)["brake"] == f"{f} (from preset real)"
+
+
+def test_set_after_file_replaces_the_same_angle(tmp_path, capsys):
+    f = tmp_path / "b.toml"
+    f.write_text("theta_A = 0.1\n")
+    rc, out, err = run_main(capsys, "params", "--params", str(f), "--set", "theta_A_deg=5", "--json")
+    assert rc == 0, err
+    assert json.loads(out)["params"]["theta_A"] == pytest.approx(math.radians(5), rel=1e-15)
+
+
+def test_params_text_lists_allowed_ranges(capsys):
+    rc, out, _ = run_main(capsys, "params")
+    for k, f in FIELDS.items():
+        line = next(li for li in out.splitlines() if li.startswith(k + " "))
+        assert f.allowed in line
+
+
+def test_non_finite_results_become_null_with_reason(capsys):
+    rc, out, err = run_main(capsys, "criteria", "--set", "V=1e-308", "--json")
+    assert rc == 0, err
+    d = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-finite {c} in JSON"))
+    for k, v in d.items():
+        if v is None and not k.endswith("_reason") and not k.startswith("limit_cycle_"):
+            assert d.get(f"{k}_reason"), k
+    assert "V=1e-308" in err  # the warning names the parameter that overflowed
+    rc, out, _ = run_main(capsys, "criteria", "--set", "V=1e-308")
+    assert not any(w in out.lower().split() for w in ("nan", "inf", "-inf"))
