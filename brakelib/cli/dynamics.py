@@ -63,27 +63,30 @@ def _fastest_period(prm) -> float:
 
 
 def oscillation(t: np.ndarray, v: np.ndarray, fastest_period: float) -> tuple[float | None, str | None]:
-    """Mean frequency (Hz) of the signal ``v(t)`` over the second half of the record,
-    from its upward crossings of the mid-range (linearly interpolated); None with a
-    reason when the samples are coarser than a quarter of ``fastest_period`` (s,
-    aliasing) or there are fewer than 3 crossings."""
-    if t.size < 3:
-        return None, "fewer than 3 samples"
+    """Dominant frequency (Hz) of the evenly sampled signal ``v(t)`` over the second
+    half of the record: the peak of its Hann-windowed, 8 times zero-padded spectrum,
+    refined by a parabola through the log magnitudes of the three bins around it. None with a reason when the samples are
+    coarser than a quarter of ``fastest_period`` (s; the peak could be an alias),
+    the signal is constant, or the half-record holds fewer than 3 periods."""
+    if t.size < 8:
+        return None, "fewer than 8 samples"
     spacing = (t[-1] - t[0]) / (t.size - 1)
     if spacing > fastest_period / 4:
         need = int(math.ceil(4 * (t[-1] - t[0]) / fastest_period)) + 1
         return None, (f"samples {spacing:.3g} s apart, coarser than a quarter of the fastest modal period "
                       f"{fastest_period:.3g} s; use --n-out >= {need} or a shorter record")
-    half = t >= t[0] + 0.5 * (t[-1] - t[0])
-    tt, vv = t[half], v[half]
-    s = vv - 0.5 * (vv.max() + vv.min())
+    s = v[t >= t[0] + 0.5 * (t[-1] - t[0])]
+    s = s - s.mean()
     if not np.any(s):
         return None, "no oscillation (constant signal)"
-    i = np.nonzero((s[:-1] < 0) & (s[1:] >= 0))[0]
-    if i.size < 3:
-        return None, "fewer than 3 oscillations in the second half of the record"
-    tc = tt[i] - s[i] * (tt[i + 1] - tt[i]) / (s[i + 1] - s[i])
-    return float((i.size - 1) / (tc[-1] - tc[0])), None
+    pad = 8  # zero-padding: bins 1/8 of the resolution 1/T apart
+    X = np.abs(np.fft.rfft(s * np.hanning(s.size), n=pad * s.size))
+    k = int(np.argmax(X[1:])) + 1
+    if k < 3 * pad or k >= X.size - 1:
+        return None, "fewer than 3 periods in the second half of the record (lengthen --t-end)"
+    a, b, c = np.log(X[k - 1:k + 2] + 1e-300)
+    shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c != 0 else 0.0
+    return float((k + shift) / (pad * s.size * spacing)), None
 
 
 def _write_csv(path: str | None, header: list[str], rows) -> None:
@@ -155,7 +158,7 @@ def _simulate(args):
         lines = [f"brake: {args.brake}   mu_s = {prm.mu_s:g}",
                  f"{sim.method}: {sim.steps} steps, dt = {sim.dt:.4g} s, to t = {args.t_end:g} s; "
                  f"{sim.t.size} samples from t = {args.t_transient:g} s",
-                 f"squeal frequency {f} (mid-range crossings of dy_a/dt over the second half)",
+                 f"squeal frequency {f} (dominant, spectral peak of dy_a/dt over the second half)",
                  f"squeal amplitude {amp.velocity_amplitude:.4g} m/s sprag velocity, {y_amp:.4g} m displacement "
                  f"(half peak-to-peak over the last {amp.window:.4g} s)",
                  f"v_a range [{sim.y[:, 2].min():.4g}, {sim.y[:, 2].max():.4g}] m/s, negative sliding fraction "
