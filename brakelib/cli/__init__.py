@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import sys
 import traceback
@@ -98,12 +99,13 @@ def add_file_options(p: argparse.ArgumentParser) -> None:
                    "default: none")
 
 
-def brake_label(args: argparse.Namespace, prm: Params) -> str:
+def brake_label(args: argparse.Namespace, prm: Params, changes: ParamChanges) -> str:
     """How text output names the brake: the parameter file if one was given (with
-    the preset it starts from), else the preset, marked if changed by --set."""
-    if getattr(args, "params", None):
-        return f"{args.params} (from preset {prm.name.rstrip('*')})"
-    return prm.name
+    the preset it starts from), else the preset; then the --set changes."""
+    label = f"{args.params} (from preset {prm.name.rstrip('*')})" if args.params else prm.name.rstrip("*")
+    sets = [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in changes.values.items()
+            if changes.source[k] == "--set"]
+    return label + (f" with {', '.join(sets)}" if sets else "")
 
 
 def params_from_args(args: argparse.Namespace) -> Params:
@@ -130,7 +132,7 @@ def params_from_args(args: argparse.Namespace) -> Params:
     except ValueError as e:
         where = sorted({changes.source[k] for k in changes.values if k in str(e)}) or ["parameters"]
         raise UsageError(f"{'/'.join(where)}: {e}") from None
-    args.brake = brake_label(args, prm)
+    args.brake = brake_label(args, prm, changes)
     return prm
 
 
@@ -262,6 +264,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         status, message = 2, str(e)
     except (OverflowError, FloatingPointError, ZeroDivisionError) as e:
         status, message = 2, _numerical_failure(args, e)
+    except BrokenPipeError:  # the reader of stdout (e.g. head) has gone: stop quietly, as SIGPIPE would
+        sys.stdout = open(os.devnull, "w")
+        return 141
     except OSError as e:
         status, message = 2, (f"{e.filename}: " if e.filename else "") + str(e.strerror or e)
     except BudgetError as e:  # names the option already
