@@ -271,3 +271,24 @@ def test_unexpected_error_is_one_line_exit_1(capsys, monkeypatch):
     assert "Traceback" in capsys.readouterr().err
     assert main(["criteria", "--debug"]) == 1
     assert "Traceback" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,name", [
+    (["params", "--params", "/dev/zero"], "/dev/zero"),
+    (["criteria", "-o", "/dev/full"], "-o /dev/full"),
+])
+def test_special_files(capsys, argv, name):
+    """A device is not a parameter file (reading /dev/zero would never end); a full
+    disk is reported naming the option."""
+    if not os.path.exists(argv[-1]):
+        pytest.skip(f"no {argv[-1]}")
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1 and name in err
+
+
+def test_divergence_names_the_changed_parameter(capsys):
+    rc = main(["lyapunov", "--set", "k_H=1e12", "--t-transient", "0", "--t-total", "1"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "diverged" in err and "k_H=" in err

@@ -29,10 +29,15 @@ from brakelib.model.presets import PRESETS, Params, preset
 from .validate import ParamChanges, UsageError, check_output_path, parse_set, read_params_file
 
 __all__ = ["main", "build_parser", "add_param_options", "add_file_options", "params_from_args", "emit",
-           "UsageError", "fmt", "scrub"]
+           "UsageError", "ComputationError", "fmt", "scrub"]
 
 COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress")
 _NONFINITE = re.compile(r"(?<![A-Za-z0-9_])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_])", re.IGNORECASE)
+
+
+class ComputationError(UsageError):
+    """The library refused or failed on these inputs (e.g. a divergent integration);
+    :func:`main` adds the parameters the user changed to its line."""
 
 
 class _ArgumentError(Exception):
@@ -210,10 +215,17 @@ def _check_outputs(args: argparse.Namespace) -> None:
         raise UsageError(f"-o/--csv/--plot: the same file is named twice ({', '.join(paths)})")
 
 
-def _numerical_failure(args: argparse.Namespace, e: BaseException) -> str:
+def _inputs(args: argparse.Namespace) -> str:
+    """The parameters the user changed (and the swept one), for messages."""
     changes = getattr(args, "changes", None)
     named = changes.describe() if changes is not None and changes.values else "the preset's parameters"
-    return (f"the computation overflows or divides by zero ({type(e).__name__}: {e}) with {named}; "
+    if getattr(args, "param", None) and getattr(args, "range", None):
+        named += f", --param {args.param} over --range {args.range[0]:g} {args.range[1]:g}"
+    return named
+
+
+def _numerical_failure(args: argparse.Namespace, e: BaseException) -> str:
+    return (f"the computation overflows or divides by zero ({type(e).__name__}: {e}) with {_inputs(args)}; "
             "use values nearer the preset's (brakelib params lists them with their allowed ranges)")
 
 
@@ -231,9 +243,7 @@ def _warnings(args: argparse.Namespace, caught: list) -> list[str]:
     for msg in dict.fromkeys(_one_line(str(w.message)) for w in caught):
         (fp if _FP_WARNING.match(msg) else lines).append(msg)
     if fp:
-        changes = getattr(args, "changes", None)
-        named = changes.describe() if changes is not None and changes.values else "the preset's parameters"
-        lines.append(f"intermediate results overflow or are undefined ({'; '.join(fp)}) with {named}; "
+        lines.append(f"intermediate results overflow or are undefined ({'; '.join(fp)}) with {_inputs(args)}; "
                      "such results are reported as undefined")
     return lines
 
@@ -260,6 +270,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("always")
             _check_outputs(args)
             args.func(args)
+    except ComputationError as e:
+        status, message = 2, f"{e} (with {_inputs(args)})"
     except UsageError as e:
         status, message = 2, str(e)
     except (OverflowError, FloatingPointError, ZeroDivisionError) as e:
@@ -272,9 +284,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BudgetError as e:  # names the option already
         status, message = 2, str(e)
     except ValueError as e:  # the library's input checks: say which parameters the user changed
-        changes = getattr(args, "changes", None)
-        extra = f" (with {changes.describe()})" if changes is not None and changes.values else ""
-        status, message = 2, str(e) + extra
+        status, message = 2, f"{e} (with {_inputs(args)})"
     except MemoryError:
         status, message = 2, "out of memory; ask for fewer samples or points"
     except KeyboardInterrupt:
@@ -284,8 +294,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         status, kind, message = 1, "internal error", f"{type(e).__name__}: {e} (rerun with --debug for the traceback)"
     notes = _warnings(args, caught)
-    if status:  # one line: the error, with what the command warned about before failing
-        if notes and status != 2 or notes and not message.startswith("the computation overflows"):
+    if status:  # one line: the error, with what the command warned about before failing (not overflow noise)
+        notes = [n for n in notes if not n.startswith("intermediate results overflow")]
+        if notes:
             message += " (after warning: " + "; ".join(notes) + ")"
         print(f"{prog}: {kind}: {_one_line(message)}", file=sys.stderr)
     for line in notes if not status else []:

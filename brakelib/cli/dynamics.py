@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 
 from brakelib.dynamics import budget
-from . import UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
+from . import ComputationError, UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
 from .validate import SWEEPABLE, integer, number
 
 #: Numbers per output sample as JSON text (9 series of ~24 characters): the size
@@ -27,11 +27,12 @@ MAX_COUNT = 10**7
 
 
 def _run(fn, *a, **k):
-    """Call the library; its RuntimeError (a divergent integration) is an input error."""
+    """Call the library; its RuntimeError (a divergent integration) is an input error
+    (:func:`brakelib.cli.main` adds the parameters the user changed)."""
     try:
         return fn(*a, **k)
     except RuntimeError as e:
-        raise UsageError(str(e)) from None
+        raise ComputationError(str(e)) from None
 
 
 def _default_dt(prm, dt):
@@ -93,12 +94,15 @@ def _write_csv(path: str | None, header: list[str], rows) -> None:
     """Rows of numbers (or text) as CSV; a non-finite number is an empty field."""
     if path is None:
         return
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for row in rows:
-            w.writerow(["" if isinstance(x, float) and not math.isfinite(x) else
-                        (repr(float(x)) if isinstance(x, (float, np.floating)) else x) for x in row])
+    try:
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for row in rows:
+                w.writerow(["" if isinstance(x, float) and not math.isfinite(x) else
+                            (repr(float(x)) if isinstance(x, (float, np.floating)) else x) for x in row])
+    except OSError as e:
+        raise UsageError(f"--csv {path}: {e.strerror or e}") from None
 
 
 def _save_plot(path: str | None, draw) -> None:
@@ -116,6 +120,8 @@ def _save_plot(path: str | None, draw) -> None:
     fig = draw(plotting)
     try:
         fig.savefig(path, bbox_inches="tight")
+    except OSError as e:
+        raise UsageError(f"--plot {path}: {e.strerror or e}") from None
     finally:
         plt.close(fig)
 

@@ -204,16 +204,17 @@ def read_params_file(path: str, changes: ParamChanges) -> str | None:
     where = f"--params {path}"
     if not path:
         raise UsageError("--params '': empty file name")
+    if os.path.isdir(path):
+        raise UsageError(f"{where}: is a directory, not a TOML file")
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise UsageError(f"{where}: not a regular file (a TOML file is expected)")
     try:
-        size = os.path.getsize(path)
-        if os.path.isdir(path):
-            raise UsageError(f"{where}: is a directory, not a TOML file")
-        if size > MAX_FILE_BYTES:
-            raise UsageError(f"{where}: {size} bytes, above the bound of {MAX_FILE_BYTES} bytes for a parameter file")
         with open(path, "rb") as fh:
-            raw = fh.read()
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise UsageError(f"{where}: {e.strerror or e}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise UsageError(f"{where}: larger than the bound of {MAX_FILE_BYTES} bytes for a parameter file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
