@@ -309,3 +309,13 @@ def test_non_finite_results_become_null_with_reason(capsys):
     assert "V=1e-308" in err  # the warning names the parameter that overflowed
     rc, out, _ = run_main(capsys, "criteria", "--set", "V=1e-308")
     assert not any(w in out.lower().split() for w in ("nan", "inf", "-inf"))
+
+
+@pytest.mark.parametrize("text,want", [
+    ("x = nan m/s", "x = undefined m/s"), ("(inf)", "(undefined)"), ("-inf", "undefined"), ("NaN", "undefined"),
+    ("nan.toml", "nan.toml"), ("a/inf/b", "a/inf/b"), ("infinite", "infinite"), ("value inf.", "value undefined."),
+])
+def test_scrub_replaces_only_non_finite_numbers(text, want):
+    from brakelib.cli import scrub
+
+    assert scrub(text) == want

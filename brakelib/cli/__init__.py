@@ -32,7 +32,9 @@ __all__ = ["main", "build_parser", "add_param_options", "add_file_options", "par
            "UsageError", "ComputationError", "fmt", "scrub"]
 
 COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress")
-_NONFINITE = re.compile(r"(?<![A-Za-z0-9_])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_])", re.IGNORECASE)
+#: A non-finite number printed as a word (not part of a name or a path such as nan.toml).
+_NONFINITE = re.compile(r"(?<![A-Za-z0-9_./-])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_/-]|\.[A-Za-z0-9])",
+                        re.IGNORECASE)
 
 
 class ComputationError(UsageError):
