@@ -1,8 +1,10 @@
 # brakelib: library + Jupyter Book.  On a fresh clone:
-#   make book    venv, run every notebook in place (papermill), build _build/html
+#   make book    venv, run every notebook into _build/executed (papermill), build _build/html
 #   make test    unit tests, notebooks under nbval, book build, headless-browser check
-#   make run NB=fundamental ARGS="-p mu_s 0.9"   one notebook -> _build/runs/
+#   make run NB=fundamental ARGS="-p mu_s 0.9"   one notebook -> its own _build/runs/<name>-<time>/
+#   make report PARAMS=my.toml                   your brake -> _build/reports/<name>/index.html
 #   make clean   remove _build (make distclean also removes .venv)
+#   make refresh-notebooks   (maintainers) re-execute the committed notebooks in place
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -15,7 +17,6 @@ PY      := $(BIN)/python
 STAMP   := $(VENV)/.installed
 BUILD   := $(CURDIR)/_build
 CACHE   := $(BUILD)/cache
-TOC_BUILD := $(BUILD)/toc/_toc.yml
 CHROMIUM  := /usr/bin/chromium
 
 # Every cache and config dir lives in the build tree, never in $HOME.
@@ -33,7 +34,12 @@ export IPYTHONDIR          := $(CACHE)/ipython
 export MPLBACKEND          := Agg
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 export PYTHONDONTWRITEBYTECODE := 1
-export BRAKELIB_FIG_DIR    ?= $(BUILD)/figures
+# the book's API page imports brakelib from this tree
+export PYTHONPATH          := $(CURDIR)
+# Executed notebooks and the staged book sources live in the build tree, so that
+# `make book` leaves `git status` clean.
+EXECUTED  := $(BUILD)/executed/book
+STAGE     := $(BUILD)/src
 
 # IPython refuses IPYTHONDIR if its parent is missing: create the cache dirs now.
 _ := $(shell mkdir -p $(NUMBA_CACHE_DIR) $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_CONFIG_DIR) \
@@ -42,15 +48,15 @@ _ := $(shell mkdir -p $(NUMBA_CACHE_DIR) $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER
 # Kernels that run notebooks must keep the inline backend (Agg would drop every
 # figure from the stored outputs); everything else plots headless with Agg.
 INLINE := module://matplotlib_inline.backend_inline
-notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
+notebooks refresh-notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
 
 JB_FLAGS ?= -W -n --keep-going
 
-.PHONY: help .venv venv browser notebooks html book run test test-unit \
+.PHONY: help .venv venv browser notebooks refresh-notebooks html book run report test test-unit \
         test-notebooks test-browser kernels clean distclean
 
 help:
-	@sed -n '1,6p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
 
 # ---------------------------------------------------------------- environment
 .venv venv: $(STAMP)
@@ -86,30 +92,42 @@ browser:
 	else echo "browser: WARNING: no $(CHROMIUM) and no root apt-get; the browser test will be skipped"; fi
 
 # ---------------------------------------------------------------- book
-# Run the notebooks (toc order) in place, so outputs + parameters are recorded.
+# Run the notebooks (toc order) into the build tree; figures and their data go to
+# _build/executed/book/figures/.  The committed notebooks are not touched.
 notebooks: $(STAMP)
-	@mkdir -p $(BRAKELIB_FIG_DIR)
-	$(PY) tools/run_notebooks.py
+	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED)
 
-# Build HTML from the stored notebook outputs (execution is off in _config.yml).
-# Chapters listed in _toc.yml that have no file yet are left out with a warning.
+# Maintainers: re-execute the committed notebooks in place (their outputs are what
+# nbval compares against), then review and commit them.
+refresh-notebooks: $(STAMP)
+	$(PY) tools/run_notebooks.py --in-place
+	@echo "refresh-notebooks: review 'git diff book/' and commit the notebooks"
+
+# Build HTML from stored notebook outputs (execution is off in _config.yml): the
+# sources are staged in _build/src (with EXECUTED=dir, freshly executed notebooks
+# replace the committed ones), so nothing is written into the clone.  Chapters listed
+# in _toc.yml that have no file yet are left out with a warning.
 html: $(STAMP)
 	@t0=$$(date +%s); \
-	$(PY) tools/booktoc.py --write-present $(TOC_BUILD); \
-	jupyter-book build . --toc $(TOC_BUILD) $(JB_FLAGS); \
+	$(PY) tools/stage_book.py $(STAGE) $(if $(EXECUTED_BOOK),--executed $(EXECUTED_BOOK)); \
+	jupyter-book build $(STAGE) --path-output $(CURDIR) $(JB_FLAGS); \
 	$(PY) tools/check_offline_math.py _build/html; \
+	$(PY) tools/copy_figure_data.py _build/html $(EXECUTED_BOOK); \
 	echo "html: built in $$(( $$(date +%s) - t0 )) s -> _build/html/index.html"
 
 book: $(STAMP) notebooks
-	@$(MAKE) --no-print-directory html
+	@$(MAKE) --no-print-directory html EXECUTED_BOOK=$(EXECUTED)
 
-# make run NB=fundamental ARGS="-p mu_s 0.9"
-run: export BRAKELIB_FIG_DIR := $(BUILD)/runs/figures
+# make run NB=fundamental ARGS="-p mu_s 0.9": a fresh _build/runs/<NB>-<time>/ each time
 run: $(STAMP)
 	@test -n "$(NB)" || { echo 'usage: make run NB=<notebook name> [ARGS="-p name value ..."]'; exit 2; }
-	@mkdir -p $(BRAKELIB_FIG_DIR)
-	$(PY) tools/run_notebooks.py --only $(NB) --output-dir $(BUILD)/runs $(ARGS)
-	@echo "run: _build/runs/$(NB).ipynb, figures in _build/runs/figures/"
+	$(PY) tools/run_notebooks.py --only $(NB) --run $(ARGS)
+
+# make report PARAMS=my.toml [ARGS="--quick"]: criteria, spectrum, section, bifurcation,
+# onset and suppression for your brake -> _build/reports/<file name>/index.html
+report: $(STAMP)
+	@test -n "$(PARAMS)" || { echo 'usage: make report PARAMS=my.toml [ARGS="--quick ..."]'; exit 2; }
+	$(BIN)/brakelib report --params $(PARAMS) $(ARGS)
 
 # ---------------------------------------------------------------- tests
 # Each step runs even if an earlier one failed; the exit code is non-zero if any
@@ -134,8 +152,7 @@ test-notebooks: $(STAMP)
 	@nbs=$$(ls book/*.ipynb 2>/dev/null || true); \
 	if [ -z "$$nbs" ]; then echo "=== notebooks: none in book/, nbval step skipped"; exit 0; fi; \
 	echo "=== notebooks: pytest --nbval-lax --nbval-current-env" $$nbs; \
-	mkdir -p $(BRAKELIB_FIG_DIR); \
-	rc=0; $(PY) -m pytest --nbval-lax --nbval-current-env $$nbs || rc=$$?; \
+	rc=0; BRAKELIB_FIG_DIR=$(BUILD)/nbval/figures $(PY) -m pytest --nbval-lax --nbval-current-env $$nbs || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "test-notebooks: nothing collected"; rc=0; fi; exit $$rc
 
 test-browser: $(STAMP)

@@ -1,6 +1,7 @@
 # Jupyter Book configuration.  Notebooks are NOT executed by jupyter-book:
-# `make book` runs them with papermill (in place, outputs committed) and
-# `make test` re-runs them with nbval; the book is built from the stored outputs.
+# `make book` runs them with papermill into _build/executed and builds from a copy
+# of the sources staged in _build/src (tools/stage_book.py), so the clone stays
+# clean; `make test` re-runs the committed notebooks with nbval.
 title: "Prediction and suppression of chaotic instability in brake squeal — an executable reproduction"
 author: "brakelib contributors"
 copyright: "2025"
@@ -19,6 +20,9 @@ exclude_patterns:
 
 execute:
   execute_notebooks: "off"
+
+bibtex_bibfiles:
+  - book/references.bib
 
 parse:
   myst_enable_extensions:
@@ -42,10 +46,29 @@ sphinx:
   # points mathjax_path at it, so the built book needs no CDN.
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc
+    - sphinx.ext.autosummary
+    - sphinx.ext.napoleon
   local_extensions:
     # works around duplicated sphinx-thebe <script> (JS error on every page)
     dedupe_scripts: tools/sphinx_ext
+    # equations labelled eqN carry the paper's number N
+    paper_equations: tools/sphinx_ext
+    # docstrings write |x| for absolute values: not RST substitutions
+    plain_docstrings: tools/sphinx_ext
   config:
+    # docstrings name types and short module paths in prose; their cross-references
+    # are not checked (every other reference is, under -n)
+    nitpick_ignore_regex:
+      - ["py:.*", ".*"]
+    math_numfig: false
+    math_eqref_format: "({number})"
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    autosummary_generate: false
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    napoleon_use_rtype: false
     nb_merge_streams: true
     # render IPython.display.Markdown outputs as MyST (GFM tables, $math$),
     # not plain CommonMark

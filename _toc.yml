@@ -10,3 +10,5 @@ chapters:
   - file: book/real_brake
   - file: book/suppression
   - file: book/report
+  - file: book/api
+  - file: book/references

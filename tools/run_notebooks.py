@@ -1,45 +1,97 @@
 #!/usr/bin/env python3
 """Execute the book's notebooks with papermill, in ``_toc.yml`` order.
 
-    python tools/run_notebooks.py                       # all, in place
-    python tools/run_notebooks.py --only fundamental    # one (repeatable)
-    python tools/run_notebooks.py --only fundamental --output-dir _build/runs -p mu_s 0.9
+    python tools/run_notebooks.py                          # all -> _build/executed/book/
+    python tools/run_notebooks.py --in-place               # maintainer: refresh the committed notebooks
+    python tools/run_notebooks.py --only fundamental --run -p mu_s 0.9
+                                                           # one run -> its own _build/runs/<name>-<time>/
 
 Each notebook runs with the working directory ``book/`` and the ``python3``
-kernel (the venv's interpreter).  By default the output overwrites the input,
-so the committed notebook carries its outputs and, in its metadata, the
-parameters that were in force.  ``-p NAME VALUE``, ``-r NAME VALUE`` and
-``-y YAML`` are handed to papermill unchanged.  With no notebooks in the toc it
-does nothing and exits 0.
+kernel (the venv's interpreter). Executed notebooks go to ``--output-dir`` (default
+``_build/executed/book``), so building the book never modifies the clone; only
+``--in-place`` overwrites the committed notebooks (that nbval compares against).
+``--run`` puts each notebook in a fresh folder ``_build/runs/<name>-<YYYYmmdd-HHMMSS>/``
+so a run never replaces an earlier one. Figures (PNG) and their data (CSV) go to a
+``figures/`` folder beside each executed notebook (``BRAKELIB_FIG_DIR``).
+
+Parameters: ``-p NAME VALUE`` (a number, ``True``/``False``/``None``, else a
+string), ``-r NAME VALUE`` (always a string) and ``-y YAML``, read with YAML 1.2
+numbers, so ``3.0e7`` is a float. An error in a notebook (a misspelt or mistyped
+parameter, say) is reported in one line naming it; the output notebook shows the
+failing cell.
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
-import subprocess
+import re
 import sys
 import time
 from pathlib import Path
+
+import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import booktoc  # noqa: E402
 
 ROOT = booktoc.ROOT
 BOOK = ROOT / "book"
+EXECUTED = ROOT / "_build" / "executed" / "book"
+RUNS = ROOT / "_build" / "runs"
+
+
+class _Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader that reads YAML 1.2 floats (``3.0e7``, ``1e-3``), which YAML 1.1
+    would leave as strings."""
+
+
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?[0-9][0-9_]*(?:\.[0-9_]*(?:[eE][-+]?[0-9]+)?|[eE][-+]?[0-9]+)
+                    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def read_yaml(text: str) -> dict:
+    """A ``-y`` argument: a YAML mapping with YAML 1.2 numbers."""
+    try:
+        data = yaml.load(text, Loader=_Yaml12Loader)
+    except yaml.YAMLError as e:
+        raise SystemExit(f"run_notebooks: -y {text!r}: invalid YAML ({str(e).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise SystemExit(f"run_notebooks: -y {text!r}: expected a mapping NAME: VALUE")
+    return data
+
+
+def read_value(text: str):
+    """A ``-p`` value, as papermill reads it, but accepting every float spelling."""
+    if text in ("True", "False"):
+        return text == "True"
+    if text == "None":
+        return None
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", action="append", metavar="NAME", default=[],
                     help="notebook name (book/NAME.ipynb); may be repeated")
-    ap.add_argument("--output-dir", metavar="DIR",
-                    help="write executed copies here instead of in place")
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument("--output-dir", metavar="DIR", help=f"write executed copies here (default {EXECUTED.relative_to(ROOT)})")
+    where.add_argument("--in-place", action="store_true", help="overwrite the committed notebooks (maintainers)")
+    where.add_argument("--run", action="store_true", help="one fresh folder per notebook under _build/runs/")
     ap.add_argument("--kernel", default="python3")
-    ap.add_argument("-p", "--parameters", nargs=2, action="append", default=[],
-                    metavar=("NAME", "VALUE"))
-    ap.add_argument("-r", "--parameters_raw", nargs=2, action="append", default=[],
-                    metavar=("NAME", "VALUE"))
-    ap.add_argument("-y", "--parameters_yaml", action="append", default=[])
+    ap.add_argument("-p", "--parameters", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
+    ap.add_argument("-r", "--parameters_raw", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
+    ap.add_argument("-y", "--parameters_yaml", action="append", default=[], metavar="YAML")
     return ap.parse_args(argv)
 
 
@@ -58,50 +110,75 @@ def select(only):
     return chosen
 
 
+def run_folder(stem: str) -> Path:
+    """A new folder ``_build/runs/<stem>-<time>[-n]`` (never an existing one)."""
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    folder, n = RUNS / f"{stem}-{stamp}", 1
+    while folder.exists():
+        n += 1
+        folder = RUNS / f"{stem}-{stamp}-{n}"
+    folder.mkdir(parents=True)
+    return folder
+
+
+def parameters(a) -> dict:
+    params: dict = {}
+    for y in a.parameters_yaml:
+        params.update(read_yaml(y))
+    for k, v in a.parameters:
+        params[k] = read_value(v)
+    for k, v in a.parameters_raw:
+        params[k] = v
+    return params
+
+
+def execute(nb: Path, out: Path, params: dict, kernel: str) -> str | None:
+    """Run one notebook; None on success, else the error in one line."""
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    os.environ["BRAKELIB_FIG_DIR"] = str(out.parent / "figures")
+    try:
+        papermill.execute_notebook(str(nb), str(out), parameters=params, cwd=str(BOOK), kernel_name=kernel,
+                                   progress_bar=False)
+    except PapermillExecutionError as e:
+        return f"{e.ename}: {e.evalue}"
+    return None
+
+
 def main(argv=None) -> int:
     a = parse(argv)
     nbs = select(a.only)
     if not nbs:
         print("run_notebooks: no notebooks listed in _toc.yml exist yet; nothing to run")
         return 0
-    passthru = []
-    for k, v in a.parameters:
-        passthru += ["-p", k, v]
-    for k, v in a.parameters_raw:
-        passthru += ["-r", k, v]
-    for y in a.parameters_yaml:
-        passthru += ["-y", y]
-    outdir = Path(a.output_dir).resolve() if a.output_dir else None
+    params = parameters(a)
+    outdir = None if (a.in_place or a.run) else Path(a.output_dir or EXECUTED).resolve()
     if outdir:
         outdir.mkdir(parents=True, exist_ok=True)
-    progress = [] if sys.stderr.isatty() else ["--no-progress-bar"]
 
     timings, failed = [], None
     total0 = time.perf_counter()
     for nb in nbs:
-        out = (outdir / nb.name) if outdir else nb
-        cmd = [sys.executable, "-m", "papermill", str(nb), str(out),
-               "--cwd", str(BOOK), "-k", a.kernel, *progress, *passthru]
-        print(f"run_notebooks: {nb.relative_to(ROOT)} -> {os.path.relpath(out, ROOT)}",
-              flush=True)
+        out = nb if a.in_place else (run_folder(nb.stem) if a.run else outdir) / nb.name
+        print(f"run_notebooks: {nb.relative_to(ROOT)} -> {os.path.relpath(out, ROOT)}", flush=True)
         t0 = time.perf_counter()
-        rc = subprocess.call(cmd, cwd=ROOT)
+        error = execute(nb, out, params, a.kernel)
         dt = time.perf_counter() - t0
-        timings.append((nb.name, dt, rc))
-        print(f"run_notebooks: {nb.name}: {'ok' if rc == 0 else f'FAILED (rc={rc})'}"
-              f" in {dt:.1f} s", flush=True)
-        if rc != 0:
+        timings.append((nb.name, dt, error))
+        if error:
             failed = nb
+            print(f"run_notebooks: {nb.name}: {error}", file=sys.stderr)
+            print(f"run_notebooks: the failing cell is shown in {os.path.relpath(out, ROOT)}", file=sys.stderr)
             break
-    print("run_notebooks: timings")
-    for name, dt, rc in timings:
-        print(f"  {name:<32s} {dt:8.1f} s  {'ok' if rc == 0 else 'FAILED'}")
-    print(f"  {'total':<32s} {time.perf_counter() - total0:8.1f} s")
-    if failed is not None:
-        print(f"run_notebooks: stopped at {failed.relative_to(ROOT)}; the output notebook "
-              "shows the failing cell", file=sys.stderr)
-        return 1
-    return 0
+        print(f"run_notebooks: {nb.name}: ok in {dt:.1f} s; figures in "
+              f"{os.path.relpath(out.parent / 'figures', ROOT)}/", flush=True)
+    if len(nbs) > 1:
+        print("run_notebooks: timings")
+        for name, dt, error in timings:
+            print(f"  {name:<32s} {dt:8.1f} s  {'FAILED' if error else 'ok'}")
+        print(f"  {'total':<32s} {time.perf_counter() - total0:8.1f} s")
+    return 1 if failed is not None else 0
 
 
 if __name__ == "__main__":

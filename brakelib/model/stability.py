@@ -2,7 +2,7 @@
 
 Linearising eqs. (3)-(4) about the equilibrium at a friction coefficient mu gives
 M y'' + C y' + K y = 0 with M = diag(m_a, m_b), C = diag(c_a, c_b) and the
-friction-coupled, non-symmetric stiffness
+friction-coupled, non-symmetric stiffness::
 
     K = [[k_a + k_H f(mu, theta), -k_H (sin(theta) + delta_a mu cos(theta))],
          [-k_H sin(theta),          k_b + k_H]],
