@@ -2,9 +2,19 @@
 
 Nothing here is used to compute anything: these values are only set beside
 brakelib's results in the book. Each entry: key -> (value, description, where).
-Lists are Lyapunov spectra as printed (units discussed in :mod:`brakelib.lyapunov`).
+Lists are Lyapunov spectra as printed (units discussed in :mod:`brakelib.dynamics.lyapunov`).
+
+The helpers at the end let a chapter tell whether it runs on one of the paper's
+brakes (:func:`is_paper_brake`): only then does it set the paper's values beside
+its own; otherwise it shows :func:`not_paper_banner` and omits the comparison.
 """
 from __future__ import annotations
+
+import html
+from typing import Any
+
+from brakelib.model.params import Params
+from brakelib.model.presets import preset
 
 PAPER: dict[str, tuple[object, str, str]] = {
     # Table 1, derived friction values
@@ -67,9 +77,69 @@ PAPER_TABLE2: dict[str, tuple[float | None, float | None]] = {
 }
 
 
+#: The static friction at which each Poincare period of section 3.1 is read.
+PERIOD_MU_FUNDAMENTAL: dict[str, float] = {
+    "period_low_fundamental": 0.65, "period_075_fundamental": 0.75, "period_080_fundamental": 0.8,
+}
+#: The damping scales at which the real brake's periods are read (section 3.2).
+PERIOD_SCALE_REAL: dict[str, float] = {"period_nominal_real": 1.0, "period_50_real": 0.5}
+
+
 def paper_value(key: str):
     """The paper's value for ``key`` (raises KeyError with the known keys)."""
     try:
         return PAPER[key][0]
     except KeyError:
         raise KeyError(f"no paper value {key!r}; known: {', '.join(PAPER)}") from None
+
+
+def is_paper_brake(params: Params, name: str) -> bool:
+    """True when ``params`` is the paper's preset ``name`` ("fundamental" or "real")
+    apart from the friction level mu_s and the damping scale, which the paper
+    itself varies (every other field equal to Table 1's value)."""
+    ref = preset(name)
+    skip = {"name", "mu_s", "c_a", "c_b"}
+    for field_name in ref.__dataclass_fields__:
+        if field_name in skip:
+            continue
+        if getattr(params, field_name) != getattr(ref, field_name):
+            return False
+    # the damping may be scaled, but keeping the paper's ratio c_b / c_a
+    return abs(params.c_b / params.c_a - ref.c_b / ref.c_a) <= 1e-9 * ref.c_b / ref.c_a
+
+
+def changed_fields(params: Params, name: str) -> dict[str, Any]:
+    """The fields of ``params`` that differ from the preset ``name``."""
+    ref = preset(name)
+    return {f: getattr(params, f) for f in ref.__dataclass_fields__
+            if f != "name" and getattr(params, f) != getattr(ref, f)}
+
+
+def describe(params: Params, name: str) -> str:
+    """"the fundamental model (Table 1)" or "the fundamental model with k_H = 3e+07, ..."."""
+    changed = changed_fields(params, name)
+    base = {"fundamental": "the fundamental model", "real": "the real brake"}.get(name, name)
+    if not changed:
+        return f"{base} (Table 1)"
+    return f"{base} with " + ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                                      for k, v in changed.items())
+
+
+def made_by(notebook: str, params: Params, name: str, **settings: Any) -> str:
+    """Provenance line of a figure caption: notebook, brake and settings."""
+    extra = ", ".join(f"{k} = {v}" for k, v in settings.items())
+    return f"Made by {notebook} for {describe(params, name)}" + (f"; {extra}" if extra else "") + "."
+
+
+def not_paper_banner(params: Params, name: str):
+    """An HTML banner saying the brake is not the paper's, so the paper's values are
+    not set beside ours on this page (returns an ``IPython.display.HTML``)."""
+    from IPython.display import HTML
+
+    changed = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                        for k, v in changed_fields(params, name).items()
+                        if k not in ("mu_s",))
+    return HTML('<div class="brakelib-banner"><b>Not the paper\'s brake.</b> This page runs '
+                f"{html.escape(describe(params, name))} (changed: {html.escape(changed)}). The paper's "
+                "values, the claims and the reproduction status are omitted; every number, label "
+                "and sentence below is computed for these parameters.</div>")

@@ -1,14 +1,18 @@
 """The book's one matplotlib style and its figure helpers.
 
 Every figure of the book is drawn here so that notebooks stay thin: axes carry the
-paper's symbols and SI units. :func:`savefig` writes a PNG under
-``$BRAKELIB_FIG_DIR`` (default ``_build/figures``) as well as showing it inline.
+paper's symbols and SI units. Figures are at most 9 in wide and lettered at 10 pt
+(legends 9 pt), so that at the book's column width (about 900 px) no text is
+smaller than 9 pt. :func:`savefig` writes a PNG and the plotted data (CSV or NPZ)
+under :func:`figure_dir`, shows the figure and, below it, a caption that names the
+notebook and parameters that made it and links its data.
 """
 from __future__ import annotations
 
+import html
 import os
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
@@ -27,7 +31,10 @@ STYLE = {
     "axes.spines.right": False,
     "font.size": 10,
     "axes.titlesize": 10,
-    "legend.fontsize": 8,
+    "axes.labelsize": 10,
+    "xtick.labelsize": 9.5,
+    "ytick.labelsize": 9.5,
+    "legend.fontsize": 9,
     "legend.frameon": False,
     "lines.linewidth": 1.0,
     "image.cmap": "viridis",
@@ -61,13 +68,83 @@ def label(name: str) -> str:
     return LABELS.get(name, name)
 
 
-def savefig(fig, name: str) -> None:
-    """Save ``fig`` as ``<BRAKELIB_FIG_DIR>/<name>.png`` (returns nothing, so a
-    notebook cell ending in it shows only the figure)."""
-    folder = Path(os.environ.get("BRAKELIB_FIG_DIR", Path(__file__).resolve().parents[1] / "_build" / "figures"))
+def figure_dir() -> Path:
+    """Where figures and their data go: ``$BRAKELIB_FIG_DIR`` if set (the Makefile
+    and ``tools/run_notebooks.py`` set it beside each executed notebook); else,
+    under papermill with ``--inject-output-path``, a ``figures/`` folder beside the
+    output notebook; else ``figures/`` in the working directory. Never the book's
+    own build folder, so a direct run cannot overwrite the book's figures."""
+    env = os.environ.get("BRAKELIB_FIG_DIR")
+    if env:
+        return Path(env)
+    import __main__
+
+    out = getattr(__main__, "PAPERMILL_OUTPUT_PATH", None)
+    if isinstance(out, str) and out:
+        return Path(out).resolve().parent / "figures"
+    return Path.cwd() / "figures"
+
+
+def _write_data(folder: Path, name: str, data: Mapping[str, object]) -> str:
+    """``data`` as ``<name>.csv`` (equal-length 1-D columns) or ``<name>.npz``."""
+    arrays = {k: np.asarray(v, dtype=float) for k, v in data.items()}
+    lengths = {a.shape for a in arrays.values()}
+    if len(lengths) == 1 and all(a.ndim == 1 for a in arrays.values()):
+        path = folder / f"{name}.csv"
+        np.savetxt(path, np.column_stack(list(arrays.values())), delimiter=",", header=",".join(arrays),
+                   comments="", fmt="%.10g")
+    else:
+        path = folder / f"{name}.npz"
+        np.savez_compressed(path, **arrays)
+    return path.name
+
+
+def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, object] | None = None,
+            source: str = "") -> None:
+    """Save ``fig`` as ``<figure_dir>/<name>.png`` and, with ``data`` (column name ->
+    array), its data beside it; returns nothing, so a cell ending in it shows only
+    the figure.
+
+    With ``caption`` the figure is shown at once, followed by the caption, the
+    notebook and parameters that made it (``source``, e.g. from
+    :func:`brakelib.book.paper.made_by`) and a link to the data file (relative to
+    the page: ``data/<file>``, where the book build copies it).
+    """
+    folder = figure_dir()
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.png"
-    fig.savefig(path, bbox_inches="tight")
+    fig.savefig(folder / f"{name}.png", bbox_inches="tight")
+    data_file = _write_data(folder, name, data) if data else None
+    if caption is None:
+        return
+    from IPython.display import HTML, display
+
+    display(fig)
+    plt.close(fig)
+    parts = [f"<b>Figure.</b> {caption}"]
+    if source:
+        parts.append(html.escape(source))
+    if data_file:
+        parts.append(f'Data: <a href="data/{data_file}" download>{data_file}</a>.')
+    display(HTML(f'<p class="brakelib-caption">{" ".join(parts)}</p>'))
+
+
+def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
+    """Label a symlog axis at 0 and whole decades beyond the linear zone only, so
+    that the labels near 0 (+-linthresh) do not overlap."""
+    lo, hi = (ax.get_ylim() if axis == "y" else ax.get_xlim())
+    k0 = int(np.floor(np.log10(linthresh))) + 1
+    top = max(abs(lo), abs(hi), 10.0 ** k0)
+    decades = 10.0 ** np.arange(k0, int(np.ceil(np.log10(top))) + 1)
+    ticks = sorted({0.0, *[d for d in decades if d <= hi], *[-d for d in decades if -d >= lo]})
+    if len(ticks) > 7:  # every other decade on long axes
+        pos = [t for t in ticks if t > 0][::2]
+        neg = [t for t in ticks if t < 0][::-1][::2]
+        ticks = sorted({0.0, *pos, *neg})
+    (ax.set_yticks if axis == "y" else ax.set_xticks)(ticks)
+    fmt = mpl.ticker.FuncFormatter(lambda v, _: "0" if v == 0 else
+                                   ("$-10^{%d}$" if v < 0 else "$10^{%d}$") % round(np.log10(abs(v))))
+    (ax.yaxis if axis == "y" else ax.xaxis).set_major_formatter(fmt)
+    (ax.yaxis if axis == "y" else ax.xaxis).set_minor_locator(mpl.ticker.NullLocator())
 
 
 def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000):
@@ -198,7 +275,7 @@ def critical_friction(curves, labels, markers=None, strict_markers=None, xlabel:
     ax.set_xlabel(label(xlabel))
     ax.set_ylabel(r"critical static friction $\mu_{crit}$ (–)")
     ax.set_title(title)
-    ax.legend(fontsize=7)
+    ax.legend()
     fig.tight_layout()
     return fig
 
@@ -225,7 +302,7 @@ def suppression_html(table) -> str:
 
 def poincare_maps(sections, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 3):
     """Figure 6b-d / 10b-d: Poincare section points (default y_a against its velocity)."""
-    return _state_panels(sections, titles, x, y, ncols, (3.6, 3.2),
+    return _state_panels(sections, titles, x, y, ncols, (3.0, 2.9),
                          lambda ax, sec, i, j: ax.plot(sec.points[:, i], sec.points[:, j], ".", ms=2.5, color="C0"))
 
 
@@ -251,11 +328,13 @@ def bifurcation(diagram, coord: str = "y_a", xlabel: str = "mu_s", title: str = 
 def lyapunov_convergence(spectra, titles: Sequence[str]):
     """Running estimate of every exponent against averaging time (convergence of a
     Lyapunov spectrum), one panel per spectrum."""
-    fig, axes = plt.subplots(1, len(spectra), figsize=(4.6 * len(spectra), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(spectra), figsize=(min(4.6 * len(spectra), 9.0), 3.6), squeeze=False)
     for ax, sp, title in zip(axes[0], spectra, titles):
         for i in range(sp.running.shape[1]):
             ax.plot(sp.running_times, sp.running[:, i], label=fr"$\lambda_{i + 1}$")
-        ax.set_yscale("symlog", linthresh=max(abs(sp.exponents[0]), 1e-3))
+        lin = max(abs(sp.exponents[0]), 1e-3)
+        ax.set_yscale("symlog", linthresh=lin)
+        symlog_ticks(ax, lin)
         ax.set_xlabel(r"averaging time (s)")
         ax.set_ylabel(r"running $\lambda_i$ (1/s)")
         ax.set_title(title)
@@ -286,6 +365,114 @@ def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
     ax.set_ylabel(label("mu_s"))
     ax.set_ylim(m.y.min(), m.y.max())
     ax.set_title(title)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def _spring(ax, p0, p1, n: int = 8, width: float = 0.06, **kw) -> None:
+    """A zigzag spring from ``p0`` to ``p1`` (axes data units)."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    d = p1 - p0
+    length = np.hypot(*d)
+    u, nrm = d / length, np.array([-d[1], d[0]]) / length
+    s = np.concatenate([[0, 0.15], np.linspace(0.15, 0.85, 2 * n + 1), [1.0]])
+    off = np.zeros_like(s)
+    off[2:-2] = width * np.where(np.arange(s.size - 4) % 2 == 0, 1, -1)
+    pts = p0 + np.outer(s * length, u) + np.outer(off, nrm)
+    ax.plot(pts[:, 0], pts[:, 1], color="k", lw=1.0, **kw)
+
+
+def _damper(ax, p0, p1, width: float = 0.05) -> None:
+    """A dashpot from ``p0`` to ``p1``."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    d = p1 - p0
+    length = np.hypot(*d)
+    u, nrm = d / length, np.array([-d[1], d[0]]) / length
+    a, b = p0 + 0.45 * d, p0 + 0.55 * d
+    ax.plot(*np.transpose([p0, a]), color="k", lw=1.0)
+    cup = [a + width * nrm + 0.15 * length * u, a + width * nrm, a - width * nrm, a - width * nrm + 0.15 * length * u]
+    ax.plot(*np.transpose(cup), color="k", lw=1.0)
+    ax.plot(*np.transpose([b - 0.8 * width * nrm, b + 0.8 * width * nrm]), color="k", lw=1.5)
+    ax.plot(*np.transpose([b, p1]), color="k", lw=1.0)
+
+
+def model_schematic(prm: Params):
+    """The two-mode model of the paper's Figures 2 and 7b, drawn for ``prm``: the
+    sprag mode a (m_a, k_a, c_a) along a strut at the sprag angle theta to the disk,
+    the out-of-plane mode b (m_b, k_b, c_b) normal to it, the contact stiffness k_H
+    between them, the normal and friction forces F_N, F_f (eq. 4) and, in the inset,
+    the sliding velocity V at the angle of attack theta_A (eq. 1). Values in SI."""
+    th = float(prm.theta)
+    fig, ax = plt.subplots(figsize=(8.6, 4.8))
+    ax.set_aspect("equal")
+    ax.axis("off")
+    # the disk surface, sliding at V
+    ax.fill_between([-1.9, 1.9], -0.12, 0.0, color="0.85")
+    ax.annotate("", xy=(1.75, -0.06), xytext=(1.05, -0.06), arrowprops=dict(arrowstyle="->", lw=1.2))
+    ax.text(1.4, -0.22, rf"disk, $V$ = {prm.V:.3g} m/s", ha="center", va="top")
+    # contact point, k_H between the pad (mode a) and mode b
+    c = np.array([0.0, 0.0])
+    u = np.array([-np.cos(th), np.sin(th)])  # mode a's direction: strut at theta to the disk
+    a_mass = c + 1.25 * u + np.array([0.0, 0.18])
+    pad = c + np.array([0.0, 0.18])
+    _spring(ax, c + [0, 0.0], pad, n=4, width=0.05)
+    ax.text(0.08, 0.09, rf"$k_H$ = {prm.k_H:.3g} N/m", ha="left", va="center")
+    ax.plot(*np.transpose([pad, a_mass - 0.13 * u]), color="k", lw=2.0)
+    ax.add_patch(mpl.patches.Circle(a_mass, 0.13, fc="C0", ec="k", alpha=0.8))
+    ax.text(*(a_mass + [0.1, 0.42]), rf"mode $a$: $m_a$ = {prm.m_a:.3g} kg", ha="center", va="bottom")
+    # k_a, c_a from mass a to ground, along the strut
+    g_a = a_mass + 0.75 * u
+    _spring(ax, a_mass + 0.13 * u + [0, 0.06], g_a + [0, 0.06], n=5, width=0.04)
+    _damper(ax, a_mass + 0.13 * u - [0, 0.06], g_a - [0, 0.06])
+    ax.plot(*np.transpose([g_a + 0.18 * np.array([u[1], -u[0]]) * -1, g_a + 0.18 * np.array([u[1], -u[0]])]),
+            color="k", lw=2.5)
+    ax.text(*(g_a + [0.0, -0.28]), f"$k_a$ = {prm.k_a:.3g} N/m\n$c_a$ = {prm.c_a:.3g} N s/m", ha="center",
+            va="top")
+    # sprag angle theta between the strut and the disk
+    arc = np.linspace(np.pi - th, np.pi, 30)
+    ax.plot(0.55 * np.cos(arc), 0.18 + 0.55 * np.sin(arc), color="C3", lw=1.0)
+    ax.plot([-0.75, 0.0], [0.18, 0.18], color="C3", lw=0.6, ls=":")
+    ax.text(-0.62, 0.27, rf"$\theta$ = {np.degrees(th):.3g}°", color="C3", ha="right", va="center")
+    # mode b below the disk, normal to it
+    b_mass = np.array([0.0, -0.55])
+    ax.add_patch(mpl.patches.Rectangle(b_mass - [0.16, 0.12], 0.32, 0.24, fc="C1", ec="k", alpha=0.8))
+    ax.plot([0, 0], [-0.12, b_mass[1] + 0.12], color="k", lw=2.0)
+    ax.text(0.22, b_mass[1], rf"mode $b$: $m_b$ = {prm.m_b:.3g} kg", ha="left", va="center")
+    g_b = b_mass + [0.0, -0.6]
+    _spring(ax, b_mass + [-0.08, -0.12], g_b + [-0.08, 0], n=4, width=0.04)
+    _damper(ax, b_mass + [0.08, -0.12], g_b + [0.08, 0])
+    ax.plot([-0.22, 0.22], [g_b[1], g_b[1]], color="k", lw=2.5)
+    ax.text(0.22, g_b[1] + 0.25, f"$k_b$ = {prm.k_b:.3g} N/m\n$c_b$ = {prm.c_b:.3g} N s/m", ha="left", va="center")
+    # displacements and forces at the contact
+    ax.annotate("", xy=a_mass - 0.33 * u + [0.12, 0.12], xytext=a_mass + [0.12, 0.12],
+                arrowprops=dict(arrowstyle="->", color="C0"))
+    ax.text(*(a_mass - 0.2 * u + [0.2, 0.2]), r"$y_a$", color="C0")
+    ax.annotate("", xy=b_mass + [-0.35, 0.25], xytext=b_mass + [-0.35, -0.05],
+                arrowprops=dict(arrowstyle="->", color="C1"))
+    ax.text(*(b_mass + [-0.45, 0.1]), r"$y_b$", color="C1", ha="right")
+    ax.annotate("", xy=(0.0, 0.62), xytext=(0.0, 0.2), arrowprops=dict(arrowstyle="->", color="C2", lw=1.5))
+    ax.text(0.05, 0.55, r"$F_N = k_H(y_a\sin\theta - y_b)$", color="C2", va="center")
+    ax.annotate("", xy=(0.7, 0.22), xytext=(0.08, 0.22), arrowprops=dict(arrowstyle="->", color="C4", lw=1.5))
+    ax.text(0.72, 0.3, r"$F_f = \delta_a\,\mu(\zeta)(N + F_N)$", color="C4", va="bottom")
+    ax.text(-1.9, 1.55, rf"$N$ = {prm.N:.3g} N, $\delta_a$ = {prm.delta_a:+.0f}, $\mu_s$ = {prm.mu_s:.3g}",
+            ha="left", va="top")
+    # inset: top view of the sliding velocity at the angle of attack
+    ins = ax.inset_axes([0.74, 0.66, 0.25, 0.34])
+    ins.set_aspect("equal")
+    ins.axis("off")
+    tha = float(prm.theta_A)
+    shown = max(tha, np.radians(8.0))
+    ins.annotate("", xy=(np.cos(shown), np.sin(shown)), xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=1.2))
+    ins.plot([0, 1.1], [0, 0], color="0.5", lw=0.8, ls="--")
+    ins.plot([np.cos(shown)] * 2, [0, np.sin(shown)], color="0.5", lw=0.8)
+    ins.text(0.55, np.sin(shown) * 0.55 + 0.12, r"$V$", ha="right")
+    ins.text(np.cos(shown) + 0.05, np.sin(shown) / 2, r"$V_c$", va="center")
+    ins.text(0.35, -0.12, rf"$\theta_A$ = {1e3 * tha:.3g} mrad", va="top", ha="center", fontsize=9)
+    ins.set_xlim(-0.1, 1.4)
+    ins.set_ylim(-0.45, 0.9)
+    ins.set_title("top view (eq. 1)", fontsize=9)
+    ax.set_xlim(-1.95, 1.95)
+    ax.set_ylim(-1.35, 1.6)
     fig.tight_layout()
     return fig

@@ -1,7 +1,7 @@
 """Paper-versus-ours bookkeeping for the book's reproduction report.
 
 A notebook collects :class:`Claim` rows in a :class:`ClaimTable`: the paper's value
-(from :mod:`brakelib.paper`, never typed in a notebook), ours (computed in the
+(from :mod:`brakelib.book.paper`, never typed in a notebook), ours (computed in the
 notebook by brakelib), the relative difference and a status. ``ClaimTable.glue()``
 publishes the table (HTML) and each of our values (text) with myst-nb's glue, so the
 report page and the prose paste them instead of retyping numbers.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 from brakelib.book.paper import PAPER
 
@@ -107,7 +107,7 @@ class ClaimTable:
 
     def add(self, key: str, ours: Any, tol: float = 0.05, note: str = "", match: bool | None = None,
             paper: Any = None, description: str | None = None, digits: int = 3) -> None:
-        """Add the claim ``key`` of :data:`brakelib.paper.PAPER` with our value ``ours``
+        """Add the claim ``key`` of :data:`brakelib.book.paper.PAPER` with our value ``ours``
         (replacing an earlier claim with that key).
 
         ``tol`` is the relative tolerance for "reproduced"; ``match`` overrides the
@@ -167,11 +167,3 @@ def glue_values(values: dict[str, Any], digits: int = 3) -> None:
     for k, v in values.items():
         glue(k, fmt(v, digits), display=False)
 
-
-def combined_counts(tables: Sequence[ClaimTable]) -> dict[str, int]:
-    """Reproduced/differs counts over several sections."""
-    out = {"reproduced": 0, "differs": 0}
-    for t in tables:
-        for k, v in t.counts().items():
-            out[k] += v
-    return out
