@@ -9,14 +9,19 @@ Uses playwright's Python driver with Debian's /usr/bin/chromium (never
 HTTP server; any request that leaves 127.0.0.1 is blocked and reported, so the
 book must render offline.  For each page it checks that every ``<img>`` loaded,
 no text contains "Traceback", math typeset by MathJax (``mjx-container``, no
-``mjx-merror``), and that ``report.html`` (when present) has a table.
-Full-page screenshots go to ``_build/screenshots/``.
+``mjx-merror``), and that ``report.html`` (when present) has a table. The reading
+checks: no code, output, table, equation or figure is wider than the text column
+(nothing cut off, at 1280 px), no nbval marker or bookkeeping call is visible, the
+paper's equations carry the paper's numbers, every chapter figure has a caption
+linking its data, and the API reference is present. Full-page screenshots go to
+``_build/screenshots/``.
 """
 from __future__ import annotations
 
 import functools
 import http.server
 import os
+import subprocess
 import threading
 from pathlib import Path
 from urllib.parse import urlparse
@@ -113,10 +118,27 @@ def page(browser, server):
 
 
 def test_chromium_available():
-    """Make the reason visible in the summary when the whole module skips."""
+    """The browser the other tests drive runs and says what it is (or the reason
+    they skip is visible in the summary)."""
     reason = _skip_reason()
     if reason:
         pytest.skip(reason)
+    out = subprocess.run([CHROMIUM, "--version"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "chromium" in out.stdout.lower(), out.stdout
+
+
+def test_api_page_present():
+    """The API reference is built from the docstrings of every sub-package."""
+    if not PAGES:
+        pytest.skip("_build/html not built")
+    api = HTML / "book" / "api.html"
+    assert api.is_file(), "book/api.html missing"
+    text = api.read_text(encoding="utf-8")
+    for mod in ("brakelib.model.criteria", "brakelib.dynamics.lyapunov", "brakelib.design.suppression",
+                "brakelib.book.plotting"):
+        assert f'id="module-{mod}"' in text, f"API page lacks {mod}"
+    assert text.count('class="sig sig-object py"') > 40, "API page documents too few objects"
 
 
 def test_mathjax_is_local():
@@ -150,6 +172,38 @@ _MATH_JS = """async () => {
 }"""
 
 
+# Elements that must fit their column: visible code, outputs, tables, display math,
+# images. Returns one description per offender.
+_WIDTH_JS = """() => {
+  const col = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
+  const right = col.getBoundingClientRect().right;
+  const sel = 'div.highlight pre, div.cell_output pre, div.output pre, table, div.math, ' +
+              'mjx-container[display="true"], div.cell_output img, figure img';
+  const bad = [];
+  for (const el of col.querySelectorAll(sel)) {
+    if (!el.offsetParent && el.tagName !== 'MJX-CONTAINER') continue;   // hidden (e.g. folded code)
+    const r = el.getBoundingClientRect();
+    if (r.width === 0) continue;
+    const clipped = el.tagName !== 'IMG' && el.scrollWidth > el.clientWidth + 2;
+    if (r.right > right + 2 || clipped) {
+      bad.push(`${el.tagName.toLowerCase()}.${el.className}: right ${Math.round(r.right)} > column ${Math.round(right)}` +
+               ` or content ${el.scrollWidth} > box ${el.clientWidth}: ` + (el.innerText || '').slice(0, 60));
+    }
+  }
+  return bad;
+}"""
+
+_EQNO_JS = """() => Array.from(document.querySelectorAll('span.eqno')).map(e => e.textContent.replace(/[^0-9()]/g, ''))"""
+
+#: Bookkeeping that must never show on a page (tags remove it or fold it away).
+HIDDEN_WORDS = ("NBVAL_", "check_parameters(", "ClaimTable(", "claims.glue(", "glue_values(")
+#: Pages whose equations carry the paper's numbers.
+EQUATIONS = {"book/model.html": {"(1)", "(2)", "(3)", "(4)", "(5)"},
+             "book/criteria.html": {"(8)", "(11)", "(19)", "(21)"}}
+CHAPTERS = {"book/model.html", "book/criteria.html", "book/fundamental.html", "book/real_brake.html",
+            "book/suppression.html"}
+
+
 @pytest.mark.parametrize("rel", PAGES or ["<no pages>"])
 def test_page_renders(page, server, rel):
     if rel == "<no pages>":
@@ -171,6 +225,25 @@ def test_page_renders(page, server, rel):
 
     if Path(rel).name == "report.html":
         assert page.locator("table").count() > 0, "report.html has no table"
+
+    for word in HIDDEN_WORDS:
+        assert word not in text, f"{rel}: bookkeeping visible to readers: {word!r}"
+
+    too_wide = page.evaluate(_WIDTH_JS)
+    assert not too_wide, f"{rel}: blocks wider than the text column: {too_wide[:5]}"
+
+    if rel in EQUATIONS:
+        numbers = set(page.evaluate(_EQNO_JS))
+        assert EQUATIONS[rel] <= numbers, f"{rel}: equation numbers {sorted(numbers)} lack {EQUATIONS[rel] - numbers}"
+        assert page.locator("a.reference span.eqno, a[href*='#equation-']").count() > 0 or \
+            page.locator("a[href*='equation-']").count() > 0, f"{rel}: no equation is referenced"
+
+    if rel in CHAPTERS:
+        figures = page.locator("div.cell_output img").count()
+        captions = page.locator("p.brakelib-caption").count()
+        assert figures and captions >= figures // 2, f"{rel}: {figures} figures but {captions} captions"
+        data_links = page.locator("p.brakelib-caption a[href^='data/']").count()
+        assert data_links > 0 or rel == "book/model.html" and captions, f"{rel}: no caption links its data"
 
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / (rel.replace("/", "__")[:-5] + ".png")), full_page=True)

@@ -24,3 +24,119 @@ def test_no_history_checks_nothing():
     # nbval runs cells without storing history; papermill, which injects, stores it
     assert check_parameters([]) == []
     assert check_parameters(["print(1)"]) == []
+
+
+# ---- typed parameters: the value's kind comes from the default (or an annotation)
+TYPED = ('# Parameters of this page\npresets = ["fundamental", "real"]\nv_max = 1.0\n'
+         'mu_min, mu_max, n_mu = 0.3, 1.0, 141\ntheta_A: str | float = "text"\noverrides = {}\n'
+         'bif = (1.0, 0.1, 46)\n')
+
+
+def _check(injected: str) -> dict:
+    ns: dict = {}
+    exec(injected, ns)
+    check_parameters([TYPED, "# Parameters\n" + injected], ns)
+    return {k: v for k, v in ns.items() if k != "__builtins__"}
+
+
+@pytest.mark.parametrize("injected, message", [
+    ("presets = 5", r"presets = 5: expected a list of strings"),
+    ("presets = ['real', 3]", r"presets\[1\] = 3: expected a string"),
+    ("v_max = 'fast'", r"v_max = 'fast': expected a finite number \(default 1.0\)"),
+    ("v_max = float('inf')", r"v_max = inf: expected a finite number"),
+    ("n_mu = 3.5", r"n_mu = 3.5: expected an integer \(default 141\)"),
+    ("n_mu = True", r"n_mu = True: expected an integer"),
+    ("bif = [1.0, 0.1]", r"bif = \[1.0, 0.1\]: expected a sequence of 3 values"),
+    ("overrides = 'k_H=3'", r"overrides = 'k_H=3': expected a mapping"),
+    ("theta_A = [0.1]", r"theta_A = \[0.1\]: expected str or float"),
+])
+def test_mistyped_parameter_fails_naming_it(injected, message):
+    with pytest.raises(ValueError, match=message):
+        _check(injected)
+
+
+def test_numbers_written_as_strings_are_read_as_numbers():
+    # YAML 1.1 (papermill -y) reads 3.0e7 as a string
+    out = _check("v_max = '3.0e7'\noverrides = {'k_H': '3.0e7', 'name': 'mine'}\nn_mu = 21.0\nbif = [1, 0.5, 3]")
+    assert out["v_max"] == 3.0e7 and isinstance(out["v_max"], float)
+    assert out["overrides"] == {"k_H": 3.0e7, "name": "mine"}
+    assert out["n_mu"] == 21 and isinstance(out["n_mu"], int)
+    assert out["bif"] == (1.0, 0.5, 3)
+    assert _check("theta_A = 0.2")["theta_A"] == 0.2 and _check("theta_A = 'kmu2'")["theta_A"] == "kmu2"
+
+
+def test_papermill_path_parameters_are_accepted():
+    assert check_parameters([TYPED, "# Parameters\nPAPERMILL_OUTPUT_PATH = 'x.ipynb'\n"], {}) == []
+
+
+# ---- the runner: YAML 1.2 numbers, runs never clobber, builds never write the clone
+def _tools():
+    import importlib
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
+    return importlib.import_module("run_notebooks"), importlib.import_module("stage_book")
+
+
+def test_yaml_and_p_values_read_as_numbers():
+    run, _ = _tools()
+    assert run.read_yaml("overrides: {k_H: 3.0e7, p: 20, q: 1e-3, s: .5, name: abc}") == \
+        {"overrides": {"k_H": 3.0e7, "p": 20, "q": 1e-3, "s": 0.5, "name": "abc"}}
+    assert run.read_value("3.0e7") == 3.0e7 and run.read_value("5") == 5 and run.read_value("None") is None
+    assert run.read_value("text") == "text" and run.read_value("True") is True
+    with pytest.raises(SystemExit, match="expected a mapping"):
+        run.read_yaml("[1, 2]")
+
+
+def test_run_folders_are_new_each_time(tmp_path, monkeypatch):
+    run, _ = _tools()
+    monkeypatch.setattr(run, "RUNS", tmp_path)
+    folders = {run.run_folder("model") for _ in range(3)}
+    assert len(folders) == 3 and all(f.is_dir() and f.parent == tmp_path for f in folders)
+
+
+def test_staging_refuses_the_clone_itself():
+    _, stage = _tools()
+    with pytest.raises(SystemExit, match="refusing"):
+        stage.stage(stage.ROOT / "book")
+
+
+# ---- figures: where they go, their data, legible ticks
+def test_savefig_without_env_writes_beside_the_working_directory(tmp_path, monkeypatch):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from brakelib.book import plotting
+
+    monkeypatch.delenv("BRAKELIB_FIG_DIR", raising=False)
+    monkeypatch.chdir(tmp_path)
+    fig, ax = plt.subplots()
+    x = np.linspace(0, 1, 5)
+    plotting.savefig(fig, "f1", data={"x": x, "y": x ** 2})
+    plotting.savefig(fig, "f2", data={"points": np.ones((3, 4)), "x": x})
+    assert (tmp_path / "figures" / "f1.png").is_file()
+    table = np.loadtxt(tmp_path / "figures" / "f1.csv", delimiter=",", skiprows=1)
+    assert np.allclose(table[:, 1], x ** 2)
+    assert np.load(tmp_path / "figures" / "f2.npz")["points"].shape == (3, 4)
+    plt.close(fig)
+
+
+def test_symlog_ticks_leave_the_linear_zone_unlabelled():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from brakelib.book import plotting
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [-830.0, 0.15])
+    ax.set_yscale("symlog", linthresh=0.15)
+    plotting.symlog_ticks(ax, 0.15)
+    ticks = [t for t in ax.get_yticks() if t != 0]
+    assert 0 in ax.get_yticks()
+    assert min(abs(t) for t in ticks) >= 1.0  # the first label is a decade beyond linthresh
+    assert len(ax.get_yticks()) <= 7
+    plt.close(fig)

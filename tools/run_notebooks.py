@@ -11,8 +11,9 @@ kernel (the venv's interpreter). Executed notebooks go to ``--output-dir`` (defa
 ``_build/executed/book``), so building the book never modifies the clone; only
 ``--in-place`` overwrites the committed notebooks (that nbval compares against).
 ``--run`` puts each notebook in a fresh folder ``_build/runs/<name>-<YYYYmmdd-HHMMSS>/``
-so a run never replaces an earlier one. Figures (PNG) and their data (CSV) go to a
-``figures/`` folder beside each executed notebook (``BRAKELIB_FIG_DIR``).
+so a run never replaces an earlier one. Figures (PNG) and their data (CSV, NPZ) go
+to a ``figures/`` folder beside each executed notebook (``BRAKELIB_FIG_DIR``;
+``_build/figures`` for ``--in-place``).
 
 Parameters: ``-p NAME VALUE`` (a number, ``True``/``False``/``None``, else a
 string), ``-r NAME VALUE`` (always a string) and ``-y YAML``, read with YAML 1.2
@@ -132,12 +133,12 @@ def parameters(a) -> dict:
     return params
 
 
-def execute(nb: Path, out: Path, params: dict, kernel: str) -> str | None:
+def execute(nb: Path, out: Path, params: dict, kernel: str, figures: Path) -> str | None:
     """Run one notebook; None on success, else the error in one line."""
     import papermill
     from papermill.exceptions import PapermillExecutionError
 
-    os.environ["BRAKELIB_FIG_DIR"] = str(out.parent / "figures")
+    os.environ["BRAKELIB_FIG_DIR"] = str(figures)
     try:
         papermill.execute_notebook(str(nb), str(out), parameters=params, cwd=str(BOOK), kernel_name=kernel,
                                    progress_bar=False)
@@ -163,7 +164,8 @@ def main(argv=None) -> int:
         out = nb if a.in_place else (run_folder(nb.stem) if a.run else outdir) / nb.name
         print(f"run_notebooks: {nb.relative_to(ROOT)} -> {os.path.relpath(out, ROOT)}", flush=True)
         t0 = time.perf_counter()
-        error = execute(nb, out, params, a.kernel)
+        figures = (ROOT / "_build" / "figures") if a.in_place else out.parent / "figures"
+        error = execute(nb, out, params, a.kernel, figures)
         dt = time.perf_counter() - t0
         timings.append((nb.name, dt, error))
         if error:
@@ -171,8 +173,7 @@ def main(argv=None) -> int:
             print(f"run_notebooks: {nb.name}: {error}", file=sys.stderr)
             print(f"run_notebooks: the failing cell is shown in {os.path.relpath(out, ROOT)}", file=sys.stderr)
             break
-        print(f"run_notebooks: {nb.name}: ok in {dt:.1f} s; figures in "
-              f"{os.path.relpath(out.parent / 'figures', ROOT)}/", flush=True)
+        print(f"run_notebooks: {nb.name}: ok in {dt:.1f} s; figures in {os.path.relpath(figures, ROOT)}/", flush=True)
     if len(nbs) > 1:
         print("run_notebooks: timings")
         for name, dt, error in timings:

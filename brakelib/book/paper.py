@@ -81,6 +81,8 @@ PAPER_TABLE2: dict[str, tuple[float | None, float | None]] = {
 PERIOD_MU_FUNDAMENTAL: dict[str, float] = {
     "period_low_fundamental": 0.65, "period_075_fundamental": 0.75, "period_080_fundamental": 0.8,
 }
+#: The static friction of the growth time quoted in section 3.1 (Fig. 4a).
+GROWTH_MU_FUNDAMENTAL = 0.65
 #: The damping scales at which the real brake's periods are read (section 3.2).
 PERIOD_SCALE_REAL: dict[str, float] = {"period_nominal_real": 1.0, "period_50_real": 0.5}
 
@@ -143,3 +145,10 @@ def not_paper_banner(params: Params, name: str):
                 f"{html.escape(describe(params, name))} (changed: {html.escape(changed)}). The paper's "
                 "values, the claims and the reproduction status are omitted; every number, label "
                 "and sentence below is computed for these parameters.</div>")
+
+
+def glue_paper() -> None:
+    """Glue every paper value as ``paper_<key>`` (formatted), for a chapter's prose."""
+    from brakelib.book.report import glue_values
+
+    glue_values({f"paper_{k}": v[0] for k, v in PAPER.items()})

@@ -280,8 +280,9 @@ def critical_friction(curves, labels, markers=None, strict_markers=None, xlabel:
     return fig
 
 
-def suppression_html(table) -> str:
-    """Table 2 as HTML: our decrease/increase beside the paper's."""
+def suppression_html(table, paper: bool = True) -> str:
+    """Table 2 as HTML: our decrease/increase beside the paper's (``paper=False``:
+    ours only, for a brake that is not the paper's)."""
     from brakelib.book.paper import PAPER_TABLE2
 
     def pct(v, digits=1):
@@ -293,10 +294,11 @@ def suppression_html(table) -> str:
     rows = []
     for r in table.rows:
         pd, pi = PAPER_TABLE2.get(r.parameter, (None, None))
+        theirs = f"<td>{ppct(pd)}</td><td>{ppct(pi)}</td>" if paper else ""
         rows.append(f"<tr><td>{r.parameter}</td><td>{pct(r.decrease_pct)}</td><td>{pct(r.increase_pct)}</td>"
-                    f"<td>{ppct(pd)}</td><td>{ppct(pi)}</td><td>{r.reason}</td></tr>")
-    head = "<tr><th>parameter</th><th>ours: decrease</th><th>ours: increase</th><th>paper: decrease</th>" \
-           "<th>paper: increase</th><th>note</th></tr>"
+                    f"{theirs}<td>{html.escape(r.reason)}</td></tr>")
+    head = "<tr><th>parameter</th><th>ours: decrease</th><th>ours: increase</th>" + \
+           ("<th>paper: decrease</th><th>paper: increase</th>" if paper else "") + "<th>note</th></tr>"
     return f"<table class='table2'><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 

@@ -1,0 +1,276 @@
+"""One report for any brake: the book's analyses, run for one parameter set, as a
+standalone HTML page with its figures and data files in its own folder.
+
+:func:`brake_report` runs, for a :class:`~brakelib.model.params.Params`:
+
+1. the closed-form criteria, eqs. (8)-(21): zeta_c, k_mu1, k_mu2, the squeal
+   frequency, mu_crit by stiffness coupling (eq. 19) and negative sliding (eq. 21);
+2. the Lyapunov spectrum at the brake's mu_s (1/s) with its standard errors;
+3. a Poincare section on y_b (the preset's plane, else the equilibrium's y_b, m);
+4. a bifurcation diagram over mu_s (section points against mu_s);
+5. the chaos onset in mu_s (lambda_1 > 2 standard errors);
+6. the suppression table (Table 2 for this brake: the change of each parameter
+   that lifts mu_crit above ``target``).
+
+Horizons are counted in sprag-mode periods 2 pi sqrt(m_a / k_a), so the same
+options serve a 1 Hz and a 3 kHz brake. The folder holds ``index.html``, one PNG
+and one data file (CSV/NPZ) per figure, and ``summary.json`` (every number shown).
+"""
+from __future__ import annotations
+
+import html
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import numpy as np
+
+from brakelib.model.params import Params
+
+__all__ = ["ReportSettings", "ReportResult", "brake_report"]
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """Horizons (in sprag-mode periods) and sizes of the report's computations.
+
+    ``mu_range`` is the mu_s interval of the bifurcation diagram and the onset
+    search (None: 0.7 to 1.1 times the brake's mu_s); ``dt`` the RK4 step in s
+    (None: the library default for the brake).
+    """
+
+    transient_periods: float = 200.0
+    lyapunov_periods: float = 800.0
+    section_points: int = 256
+    bifurcation_steps: int = 15
+    bifurcation_points: int = 64
+    onset_tol: float = 0.01
+    mu_range: tuple[float, float] | None = None
+    target: float = 1.0
+    dt: float | None = None
+
+    def __post_init__(self):
+        for name in ("transient_periods", "lyapunov_periods", "onset_tol", "target"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r}: must be a finite number > 0")
+        for name, lo in (("section_points", 8), ("bifurcation_steps", 2), ("bifurcation_points", 8)):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= 100_000:
+                raise ValueError(f"{name}={v!r}: must be an integer in [{lo}, 100000]")
+        if self.mu_range is not None:
+            lo, hi = self.mu_range
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+                raise ValueError(f"mu_range={self.mu_range!r}: must be two finite numbers 0 < lo < hi")
+        if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
+            raise ValueError(f"dt={self.dt!r}: must be a finite number > 0 (s)")
+
+    def quick(self) -> "ReportSettings":
+        """A quarter of every horizon and size (a first look in seconds)."""
+        from dataclasses import replace
+
+        return replace(self, transient_periods=self.transient_periods / 4, lyapunov_periods=self.lyapunov_periods / 4,
+                       section_points=max(64, self.section_points // 4), bifurcation_steps=max(6, self.bifurcation_steps // 2),
+                       onset_tol=max(self.onset_tol, 0.02))
+
+
+@dataclass
+class ReportResult:
+    """Where the report went (``folder``, ``index``), how long each part took (s)
+    and every number in it (``summary``)."""
+
+    folder: Path
+    index: Path
+    seconds: dict[str, float] = field(default_factory=dict)
+    summary: dict[str, Any] = field(default_factory=dict)
+
+
+def _finite(v):
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_finite(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def _fmt(v, digits: int = 4) -> str:
+    from brakelib.book.report import fmt
+
+    return fmt(v, digits)
+
+
+def _plane(params: Params) -> float:
+    from brakelib.model import equations, presets
+
+    value = presets.preset_default(params, "plane_y_b")
+    return float(value) if value is not None else float(equations.equilibrium(params).y[1])
+
+
+def brake_report(params: Params, folder: str | Path, settings: ReportSettings = ReportSettings(),
+                 title: str | None = None, progress=None) -> ReportResult:
+    """Run the analyses listed in the module docstring for ``params`` and write
+    ``folder/index.html`` with its figures, data files and ``summary.json``."""
+    import matplotlib.pyplot as plt
+
+    from brakelib.book import plotting
+    from brakelib.design import suppression
+    from brakelib.dynamics import bifurcation, lyapunov, onset, poincare
+    from brakelib.model import criteria, equations, friction, stability
+
+    say = progress or (lambda msg: None)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    plotting.use_style()
+    name = title or params.name
+    period = equations.natural_period(params)
+    t_tr = settings.transient_periods * period
+    t_ly = settings.lyapunov_periods * period
+    plane = _plane(params)
+    mu_lo, mu_hi = settings.mu_range or (0.7 * params.mu_s, 1.1 * params.mu_s)
+    res = ReportResult(folder=folder, index=folder / "index.html")
+    sections: list[str] = []
+    figures: list[tuple[str, str, str]] = []
+
+    def figure(fig, stem: str, caption: str, data: dict) -> None:
+        fig.savefig(folder / f"{stem}.png", bbox_inches="tight", dpi=110)
+        plt.close(fig)
+        data_file = plotting._write_data(folder, stem, data)
+        figures.append((stem, caption, data_file))
+        sections.append(f'<figure><img src="{stem}.png" alt="{html.escape(caption)}">'
+                        f'<figcaption>{html.escape(caption)} Data: <a href="{data_file}">{data_file}</a>.</figcaption></figure>')
+
+    def table(rows) -> str:
+        body = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
+        return f"<table>{body}</table>"
+
+    # 1. criteria ---------------------------------------------------------
+    t0 = time.perf_counter()
+    say("criteria")
+    s19, s21 = criteria.mu_crit_stiffness(params), criteria.mu_crit_negative_sliding(params)
+    ma = stability.modal_analysis(params)
+    crit = {"zeta_c": friction.zeta_c(params), "k_mu1": friction.k_mu1(params), "k_mu2": friction.k_mu2(params),
+            "squeal_frequency_hz": float(np.max(np.abs(np.asarray(ma.roots).imag))) / (2 * math.pi),
+            "growth_rate_1_s": ma.sigma, "mu_crit_stiffness": s19.value, "mu_crit_stiffness_reason": s19.reason,
+            "mu_crit_negative_sliding": s21.value, "mu_crit_negative_sliding_reason": s21.reason}
+    lowest = min([v for v in (s19.value, s21.value) if v is not None], default=None)
+    verdict = ("no criterion gives a critical friction: chaotic squeal not predicted" if lowest is None else
+               f"mu_s = {_fmt(params.mu_s)} {'above' if params.mu_s > lowest else 'below'} mu_crit = {_fmt(lowest)}: "
+               + ("chaotic squeal possible" if params.mu_s > lowest else "chaotic squeal not predicted"))
+    sections.append("<h2>1. Closed-form criteria (eqs. 8-21)</h2>" + table([
+        ("critical sliding ratio zeta_c (eq. 10)", _fmt(crit["zeta_c"])),
+        ("stick slope k_mu1, sliding slope k_mu2 (eq. 22)", f"{_fmt(crit['k_mu1'])}, {_fmt(crit['k_mu2'])}"),
+        ("squeal frequency at mu_s (Hz)", _fmt(crit["squeal_frequency_hz"])),
+        ("growth rate at mu_s, structural damping (1/s)", _fmt(crit["growth_rate_1_s"])),
+        ("mu_crit, stiffness coupling (eq. 19)", _fmt(s19.value) + (f" ({s19.reason})" if s19.reason else "")),
+        ("mu_crit, negative sliding (eq. 21)", _fmt(s21.value) + (f" ({s21.reason})" if s21.reason else "")),
+        ("verdict", verdict)]))
+    mus = np.linspace(0.0 if params.mu_s < 1 else 0.5 * params.mu_s, max(1.0, 1.2 * params.mu_s), 121)[1:]
+    scan = stability.eigen_scan(params, mus)
+    figure(plotting.eigen_loci(scan, name), "eigen_loci",
+           "Growth rate, frequency, discriminant and modal damping against friction.",
+           {"mu": scan.mu, "growth_closed_1_s": scan.sigma_closed, "omega_closed_rad_s": scan.omega_closed,
+            "Delta": scan.Delta, "c_si_N_s_m": scan.c_si, "c_eff_N_s_m": scan.c_eff})
+    res.seconds["criteria"] = time.perf_counter() - t0
+
+    # 2. spectrum -----------------------------------------------------------
+    t0 = time.perf_counter()
+    say(f"Lyapunov spectrum ({settings.lyapunov_periods:g} periods)")
+    spec = lyapunov.lyapunov_spectrum(params, t_transient=t_tr, t_total=t_ly, dt=settings.dt)
+    sections.append("<h2>2. Lyapunov spectrum at mu_s</h2>" + table([
+        ("exponents (1/s)", ", ".join(_fmt(e) for e in spec.exponents)),
+        ("standard errors (1/s)", ", ".join(_fmt(e, 2) for e in spec.stderr)),
+        ("Kaplan-Yorke dimension", _fmt(spec.kaplan_yorke_dimension)),
+        ("chaotic (lambda_1 > 2 s.e.)", str(bool(spec.chaotic))),
+        ("sustained to the end of the record", str(bool(spec.sustained))),
+        ("horizons", f"{_fmt(t_tr)} s transient, {_fmt(t_ly)} s averaged, dt = {_fmt(spec.dt)} s")]))
+    figure(plotting.lyapunov_convergence([spec], [f"{name}, mu_s = {_fmt(params.mu_s)}"]), "lyapunov_convergence",
+           "Running estimates of the Lyapunov exponents.",
+           {"t_s": spec.running_times, **{f"lambda{i + 1}_1_s": spec.running[:, i] for i in range(spec.running.shape[1])}})
+    res.seconds["spectrum"] = time.perf_counter() - t0
+
+    # 3. Poincare section -------------------------------------------------------
+    t0 = time.perf_counter()
+    say("Poincare section")
+    sec = poincare.poincare_section(params, "y_b", plane, direction=0, t_transient=t_tr,
+                                    n_points=settings.section_points, dt=settings.dt)
+    figure(plotting.poincare_maps([sec], [f"y_b = {plane:.4g} m"], ncols=1), "poincare_section",
+           f"Poincare section on y_b = {plane:.4g} m (both crossing directions), {len(sec.points)} points.",
+           {"points": sec.points})
+    res.seconds["section"] = time.perf_counter() - t0
+
+    # 4. bifurcation diagram over mu_s -------------------------------------------
+    t0 = time.perf_counter()
+    say(f"bifurcation diagram ({settings.bifurcation_steps} values of mu_s)")
+    values = np.linspace(mu_hi, mu_lo, settings.bifurcation_steps)
+    diag = bifurcation.bifurcation_diagram(params, "mu_s", values, plane="y_b", plane_value=plane, direction=0,
+                                           t_transient=t_tr, n_points=settings.bifurcation_points, dt=settings.dt,
+                                           continuation=True)
+    xs, ys = diag.scatter(2)
+    figure(plotting.bifurcation(diag, "v_a", title=f"{name}: Poincare points on y_b = {plane:.4g} m"), "bifurcation",
+           f"Bifurcation diagram over mu_s = {_fmt(mu_lo)}..{_fmt(mu_hi)}, swept downwards with continuation.",
+           {"mu_s": xs, "v_a_m_s": ys})
+    periods = {f"{v:.4g}": int(p) for v, p in zip(diag.values, diag.periods)}
+    res.seconds["bifurcation"] = time.perf_counter() - t0
+
+    # 5. onset ---------------------------------------------------------------
+    t0 = time.perf_counter()
+    say("chaos onset")
+    on = onset.chaos_onset(params, "mu_s", mu_lo, mu_hi, n_coarse=4, tol=settings.onset_tol, t_transient=t_tr,
+                           t_total=t_ly / 2, dt=settings.dt)
+    onset_text = (f"mu_s = {_fmt(on.value)} +- {_fmt(on.tolerance / 2, 2)}" if on.found else f"not found: {on.reason}")
+    sections.append("<h2>4-5. Periods and chaos onset in mu_s</h2>" + table([
+        ("onset of chaos (lambda_1 > 2 s.e.)", onset_text),
+        ("periods on the section (0 = aperiodic)", ", ".join(f"{k}: {v}" for k, v in periods.items()))]))
+    res.seconds["onset"] = time.perf_counter() - t0
+
+    # 6. suppression ------------------------------------------------------------
+    t0 = time.perf_counter()
+    say("suppression table")
+    criterion = "negative-sliding" if s21.value is not None else "stiffness"
+    tab = suppression.suppression_table(params, target=settings.target, criterion=criterion)
+    sections.append(f"<h2>6. Suppression: the change of each parameter that lifts mu_crit to {_fmt(settings.target)}</h2>"
+                    f"<p>criterion: {html.escape(criterion)}</p>" + plotting.suppression_html(tab, paper=False))
+    res.seconds["suppression"] = time.perf_counter() - t0
+
+    res.summary = _finite({
+        "name": name, "params": {k: getattr(params, k) for k in params.__dataclass_fields__},
+        "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
+        "criteria": crit, "verdict": verdict,
+        "spectrum": {"exponents_1_s": list(spec.exponents), "stderr_1_s": list(spec.stderr),
+                     "kaplan_yorke_dimension": spec.kaplan_yorke_dimension, "chaotic": bool(spec.chaotic),
+                     "sustained": bool(spec.sustained)},
+        "section": {"plane_y_b_m": plane, "n_points": int(len(sec.points))},
+        "bifurcation": {"periods": periods},
+        "onset": {"found": bool(on.found), "value": on.value, "tolerance": on.tolerance, "reason": on.reason},
+        "suppression": {"criterion": criterion, "rows": [
+            {"parameter": r.parameter, "decrease_pct": r.decrease_pct, "increase_pct": r.increase_pct, "note": r.reason}
+            for r in tab.rows]},
+        "figures": [{"png": f"{s}.png", "caption": c, "data": d} for s, c, d in figures],
+        "seconds": res.seconds,
+    })
+    (folder / "summary.json").write_text(json.dumps(res.summary, indent=2, allow_nan=False) + "\n")
+    params_rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(_fmt(v) if isinstance(v, float) else str(v))}</td></tr>"
+                          for k, v in res.summary["params"].items())
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>brakelib report: {html.escape(name)}</title>
+<style>body{{font-family:sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;line-height:1.45}}
+table{{border-collapse:collapse;margin:0.5rem 0 1rem}}td,th{{border:1px solid #ccc;padding:0.25rem 0.5rem;text-align:left;vertical-align:top}}
+img{{max-width:100%}}figure{{margin:1rem 0}}figcaption{{font-size:0.92em;color:#333}}</style></head>
+<body><h1>brakelib report: {html.escape(name)}</h1>
+<p>{html.escape(verdict)}. Made by <code>brakelib report</code> (the analyses of the book's chapters, for this brake);
+every number is in <a href="summary.json">summary.json</a>. Horizons: {settings.transient_periods:g} sprag-mode periods
+of transient, {settings.lyapunov_periods:g} averaged (period {_fmt(period)} s).</p>
+{''.join(sections)}
+<h2>Parameters (SI units, angles in rad)</h2><table>{params_rows}</table>
+</body></html>
+"""
+    res.index.write_text(page, encoding="utf-8")
+    return res
