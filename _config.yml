@@ -61,6 +61,7 @@ sphinx:
     # are not checked (every other reference is, under -n)
     nitpick_ignore_regex:
       - ["py:.*", ".*"]
+    bibtex_default_style: plain
     math_numfig: false
     math_eqref_format: "({number})"
     autodoc_member_order: bysource

@@ -226,7 +226,7 @@ def test_page_renders(page, server, rel):
     if Path(rel).name == "report.html":
         assert page.locator("table").count() > 0, "report.html has no table"
 
-    for word in HIDDEN_WORDS:
+    for word in HIDDEN_WORDS if rel != "book/api.html" else ():  # the API page documents them
         assert word not in text, f"{rel}: bookkeeping visible to readers: {word!r}"
 
     too_wide = page.evaluate(_WIDTH_JS)

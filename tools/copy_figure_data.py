@@ -5,7 +5,8 @@
 
 Each figure caption links ``data/<figure>.csv`` (or ``.npz``) relative to its
 page, i.e. ``_build/html/book/data/``. The files come from ``EXECUTED_DIR/figures``
-(``make book``), else from the most recent nbval run (``_build/nbval/figures``);
+(``make book``), else from the most recent nbval run (``_build/nbval/figures``) or
+``make refresh-notebooks`` (``_build/figures``);
 with neither, nothing is copied and the links wait for a run.
 """
 from __future__ import annotations
@@ -21,7 +22,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     html = Path(argv[0])
     candidates = ([Path(argv[1]) / "figures"] if len(argv) > 1 and argv[1] else []) + \
-        [ROOT / "_build" / "nbval" / "figures"]
+        [ROOT / "_build" / "nbval" / "figures", ROOT / "_build" / "figures"]
     src = next((c for c in candidates if c.is_dir()), None)
     if src is None:
         print("copy_figure_data: no executed figures yet; the captions' data links wait for a run")

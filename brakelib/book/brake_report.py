@@ -40,18 +40,20 @@ class ReportSettings:
 
     ``mu_range`` is the mu_s interval of the bifurcation diagram and the onset
     search (None: 0.7 to 1.1 times the brake's mu_s); ``dt`` the RK4 step in s
-    (None: the library default for the brake).
+    (None: the library default for the brake); ``suppression_parameters`` the rows
+    of the suppression table (None: all of Table 2's).
     """
 
-    transient_periods: float = 200.0
-    lyapunov_periods: float = 800.0
+    transient_periods: float = 300.0
+    lyapunov_periods: float = 1500.0
     section_points: int = 256
-    bifurcation_steps: int = 15
+    bifurcation_steps: int = 21
     bifurcation_points: int = 64
     onset_tol: float = 0.01
     mu_range: tuple[float, float] | None = None
     target: float = 1.0
     dt: float | None = None
+    suppression_parameters: tuple[str, ...] | None = None
 
     def __post_init__(self):
         for name in ("transient_periods", "lyapunov_periods", "onset_tol", "target"):
@@ -235,7 +237,8 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
     t0 = time.perf_counter()
     say("suppression table")
     criterion = "negative-sliding" if s21.value is not None else "stiffness"
-    tab = suppression.suppression_table(params, target=settings.target, criterion=criterion)
+    rows = {} if settings.suppression_parameters is None else {"parameters": tuple(settings.suppression_parameters)}
+    tab = suppression.suppression_table(params, target=settings.target, criterion=criterion, **rows)
     sections.append(f"<h2>6. Suppression: the change of each parameter that lifts mu_crit to {_fmt(settings.target)}</h2>"
                     f"<p>criterion: {html.escape(criterion)}</p>" + plotting.suppression_html(tab, paper=False))
     res.seconds["suppression"] = time.perf_counter() - t0

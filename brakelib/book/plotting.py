@@ -1,9 +1,9 @@
 """The book's one matplotlib style and its figure helpers.
 
 Every figure of the book is drawn here so that notebooks stay thin: axes carry the
-paper's symbols and SI units. Figures are at most 9 in wide and lettered at 10 pt
-(legends 9 pt), so that at the book's column width (about 900 px) no text is
-smaller than 9 pt. :func:`savefig` writes a PNG and the plotted data (CSV or NPZ)
+paper's symbols and SI units. Figures are at most 8.2 in wide and lettered at 10 pt
+(legends 9 pt), so that at the book's column width (about 820 px at 1280 px) no
+text is smaller than 9 pt. :func:`savefig` writes a PNG and the plotted data (CSV or NPZ)
 under :func:`figure_dir`, shows the figure and, below it, a caption that names the
 notebook and parameters that made it and links its data.
 """
@@ -150,7 +150,7 @@ def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
 def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000):
     """Figure 3: eq. (5) and its bilinear approximation eq. (9) against sliding
     velocity zeta V (m/s) for each parameter set."""
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(8.2, 3.6))
     for prm, ls in zip(presets, ["-", "--", ":", "-."]):
         v = np.linspace(-0.05 * v_max, v_max, n)
         z = v / prm.V
@@ -173,7 +173,7 @@ def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000
 def time_histories(sims, titles: Sequence[str]):
     """Figure 4 / 8: sprag mode velocity against time (left) and the friction
     oscillation range mu(zeta) visited, over eq. (5) (right), one row per run."""
-    fig, axes = plt.subplots(len(sims), 2, figsize=(9.0, 2.8 * len(sims)), squeeze=False)
+    fig, axes = plt.subplots(len(sims), 2, figsize=(8.2, 2.8 * len(sims)), squeeze=False)
     for (ax_t, ax_f), sim, title in zip(axes, sims, titles):
         ax_t.plot(sim.t, sim.v_a, color="C0")
         ax_t.set_xlabel(label("t"))
@@ -211,14 +211,14 @@ def _state_panels(items, titles: Sequence[str], x: str, y: str, ncols: int, pane
 
 def phase_portraits(sims, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 2):
     """Figure 5 / 9: phase portraits (default y_a against its velocity)."""
-    return _state_panels(sims, titles, x, y, ncols, (4.2, 3.3),
+    return _state_panels(sims, titles, x, y, ncols, (4.0, 3.2),
                          lambda ax, sim, i, j: ax.plot(sim.y[:, i], sim.y[:, j], lw=0.5, color="C0"))
 
 
 def eigen_loci(scan, title: str = ""):
     """Growth rate and frequency against mu: closed form (eq. 13, lines) beside the
     numerical eigenvalues of the 4 x 4 system (dots); Delta and c_si below."""
-    fig, axes = plt.subplots(2, 2, figsize=(9.0, 6.0))
+    fig, axes = plt.subplots(2, 2, figsize=(8.2, 6.0))
     (a1, a2), (a3, a4) = axes
     a1.plot(scan.mu, scan.sigma_closed, color="C0", label="closed form, eq. (13)")
     a1.plot(scan.mu, scan.eig[:, 0].real, ".", ms=3, color="C3", label="numpy.linalg.eig")
@@ -304,7 +304,7 @@ def suppression_html(table, paper: bool = True) -> str:
 
 def poincare_maps(sections, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 3):
     """Figure 6b-d / 10b-d: Poincare section points (default y_a against its velocity)."""
-    return _state_panels(sections, titles, x, y, ncols, (3.0, 2.9),
+    return _state_panels(sections, titles, x, y, ncols, (2.7, 2.7),
                          lambda ax, sec, i, j: ax.plot(sec.points[:, i], sec.points[:, j], ".", ms=2.5, color="C0"))
 
 
@@ -330,7 +330,7 @@ def bifurcation(diagram, coord: str = "y_a", xlabel: str = "mu_s", title: str = 
 def lyapunov_convergence(spectra, titles: Sequence[str]):
     """Running estimate of every exponent against averaging time (convergence of a
     Lyapunov spectrum), one panel per spectrum."""
-    fig, axes = plt.subplots(1, len(spectra), figsize=(min(4.6 * len(spectra), 9.0), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(spectra), figsize=(min(4.6 * len(spectra), 8.2), 3.6), squeeze=False)
     for ax, sp, title in zip(axes[0], spectra, titles):
         for i in range(sp.running.shape[1]):
             ax.plot(sp.running_times, sp.running[:, i], label=fr"$\lambda_{i + 1}$")
@@ -406,7 +406,7 @@ def model_schematic(prm: Params):
     between them, the normal and friction forces F_N, F_f (eq. 4) and, in the inset,
     the sliding velocity V at the angle of attack theta_A (eq. 1). Values in SI."""
     th = float(prm.theta)
-    fig, ax = plt.subplots(figsize=(8.6, 4.8))
+    fig, ax = plt.subplots(figsize=(8.2, 4.6))
     ax.set_aspect("equal")
     ax.axis("off")
     # the disk surface, sliding at V

@@ -59,10 +59,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--name", help="report name (default: the --params file's name, else the preset's)")
     p.add_argument("--out", metavar="DIR", help="output folder (default _build/reports/<name>/)")
     p.add_argument("--quick", action="store_true", help="a quarter of every horizon: a first look")
-    p.add_argument("--transient-periods", metavar="N", help="transient discarded, in sprag-mode periods (default 200)")
-    p.add_argument("--lyapunov-periods", metavar="N", help="spectrum averaging, in sprag-mode periods (default 800)")
+    p.add_argument("--transient-periods", metavar="N", help="transient discarded, in sprag-mode periods (default 300)")
+    p.add_argument("--lyapunov-periods", metavar="N", help="spectrum averaging, in sprag-mode periods (default 1500)")
     p.add_argument("--section-points", metavar="N", help="Poincare section points (default 256)")
-    p.add_argument("--bifurcation-steps", metavar="N", help="mu_s values of the bifurcation diagram (default 15)")
+    p.add_argument("--bifurcation-steps", metavar="N", help="mu_s values of the bifurcation diagram (default 21)")
     p.add_argument("--mu-range", nargs=2, metavar=("LO", "HI"),
                    help="mu_s range of the diagram and onset search (default 0.7-1.1 x mu_s)")
     p.add_argument("--target", metavar="MU", help="mu_crit the suppression table aims for (default 1.0)")

@@ -1,0 +1,45 @@
+"""brakelib report: the book's analyses for a brake that is not the paper's, in one page."""
+import json
+
+import numpy as np
+import pytest
+
+import brakelib
+from brakelib.book.brake_report import ReportSettings, brake_report
+from brakelib.cli import main
+from brakelib.model import criteria, stability
+
+TINY = ReportSettings(transient_periods=20, lyapunov_periods=60, section_points=16, bifurcation_steps=3,
+                      bifurcation_points=8, onset_tol=0.05, suppression_parameters=("m_a",))
+
+
+def test_report_for_a_brake_that_is_not_the_papers(tmp_path):
+    prm = brakelib.real(k_H=3.0e8).with_damping(0.1)
+    res = brake_report(prm, tmp_path / "mine", TINY, title="mine")
+    page = res.index.read_text()
+    assert res.summary["verdict"] in page and "brakelib report: mine" in page
+    summary = json.loads((tmp_path / "mine" / "summary.json").read_text())  # strict JSON: no NaN/inf
+    # the numbers shown are the library's, computed independently here
+    assert summary["criteria"]["mu_crit_stiffness"] == pytest.approx(criteria.mu_crit_stiffness(prm).value)
+    assert summary["criteria"]["mu_crit_negative_sliding"] == pytest.approx(
+        criteria.mu_crit_negative_sliding(prm).value)
+    for fig in summary["figures"]:
+        assert (tmp_path / "mine" / fig["png"]).is_file() and (tmp_path / "mine" / fig["data"]).is_file()
+        assert f'src="{fig["png"]}"' in page and f'href="{fig["data"]}"' in page
+    data = np.genfromtxt(tmp_path / "mine" / "eigen_loci.csv", delimiter=",", names=True)
+    scan = stability.eigen_scan(prm, data["mu"])
+    assert np.allclose(data["Delta"], scan.Delta, rtol=1e-8, atol=1e-8 * np.abs(scan.Delta).max())  # CSV: 10 digits
+    assert [r["parameter"] for r in summary["suppression"]["rows"]] == ["m_a"]
+    assert len(summary["spectrum"]["exponents_1_s"]) == 4
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["report", "--params", "no/such/file.toml"], "--params no/such/file.toml"),
+    (["report", "--preset", "real", "--lyapunov-periods", "-5"], "lyapunov_periods=-5.0: must be a finite number > 0"),
+    (["report", "--preset", "real", "--section-points", "many"], "--section-points 'many': not an integer"),
+    (["report", "--preset", "real", "--mu-range", "0.9", "0.5"], "mu_range=(0.9, 0.5)"),
+])
+def test_report_bad_options_exit_2_naming_them(argv, message, capsys, tmp_path):
+    assert main(argv + ["--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
