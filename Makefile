@@ -110,7 +110,7 @@ refresh-notebooks: $(STAMP)
 html: $(STAMP)
 	@t0=$$(date +%s); \
 	$(PY) tools/stage_book.py $(STAGE) $(if $(EXECUTED_BOOK),--executed $(EXECUTED_BOOK)); \
-	jupyter-book build $(STAGE) --path-output $(CURDIR) $(JB_FLAGS); \
+	jupyter-book build $(STAGE) --path-output $(CURDIR) --all $(JB_FLAGS); \
 	$(PY) tools/check_offline_math.py _build/html; \
 	$(PY) tools/copy_figure_data.py _build/html $(EXECUTED_BOOK); \
 	echo "html: built in $$(( $$(date +%s) - t0 )) s -> _build/html/index.html"

@@ -128,10 +128,8 @@ def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, objec
     display(HTML(f'<p class="brakelib-caption">{" ".join(parts)}</p>'))
 
 
-def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
-    """Label a symlog axis at 0 and whole decades beyond the linear zone only, so
-    that the labels near 0 (+-linthresh) do not overlap."""
-    lo, hi = (ax.get_ylim() if axis == "y" else ax.get_xlim())
+def _symlog_tick_values(lo: float, hi: float, linthresh: float) -> list[float]:
+    """0 and whole decades beyond the linear zone of a symlog scale, at most 7."""
     k0 = int(np.floor(np.log10(linthresh))) + 1
     top = max(abs(lo), abs(hi), 10.0 ** k0)
     decades = 10.0 ** np.arange(k0, int(np.ceil(np.log10(top))) + 1)
@@ -140,10 +138,19 @@ def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
         pos = [t for t in ticks if t > 0][::2]
         neg = [t for t in ticks if t < 0][::-1][::2]
         ticks = sorted({0.0, *pos, *neg})
-    (ax.set_yticks if axis == "y" else ax.set_xticks)(ticks)
-    fmt = mpl.ticker.FuncFormatter(lambda v, _: "0" if v == 0 else
-                                   ("$-10^{%d}$" if v < 0 else "$10^{%d}$") % round(np.log10(abs(v))))
-    (ax.yaxis if axis == "y" else ax.xaxis).set_major_formatter(fmt)
+    return ticks
+
+
+_DECADE_FORMAT = mpl.ticker.FuncFormatter(lambda v, _: "0" if v == 0 else
+                                          ("$-10^{%d}$" if v < 0 else "$10^{%d}$") % round(np.log10(abs(v))))
+
+
+def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
+    """Label a symlog axis at 0 and whole decades beyond the linear zone only, so
+    that the labels near 0 (+-linthresh) do not overlap."""
+    lo, hi = (ax.get_ylim() if axis == "y" else ax.get_xlim())
+    (ax.set_yticks if axis == "y" else ax.set_xticks)(_symlog_tick_values(lo, hi, linthresh))
+    (ax.yaxis if axis == "y" else ax.xaxis).set_major_formatter(_DECADE_FORMAT)
     (ax.yaxis if axis == "y" else ax.xaxis).set_minor_locator(mpl.ticker.NullLocator())
 
 
@@ -352,7 +359,10 @@ def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
     lim = max(float(np.nanmax(np.abs(m.lambda1))), 1e-12)
     norm = mpl.colors.SymLogNorm(linthresh=lim / 100, vmin=-lim, vmax=lim)
     mesh = ax.pcolormesh(m.x, m.y, m.lambda1, shading="nearest", cmap="RdBu_r", norm=norm)
-    fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
+    cb = fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
+    cb.set_ticks(_symlog_tick_values(-lim, lim, lim / 100))
+    cb.ax.yaxis.set_major_formatter(_DECADE_FORMAT)
+    cb.ax.yaxis.set_minor_locator(mpl.ticker.NullLocator())
     yy, xx = np.nonzero(m.chaotic)
     ax.plot(m.x[xx], m.y[yy], "k.", ms=3, label=r"chaotic ($\lambda_1 > 2\,$s.e.)")
     yy, xx = np.nonzero(m.unbounded)
