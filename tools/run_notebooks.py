@@ -11,7 +11,9 @@ kernel (the venv's interpreter). Executed notebooks go to ``--output-dir`` (defa
 ``_build/executed/book``), so building the book never modifies the clone; only
 ``--in-place`` overwrites the committed notebooks (that nbval compares against).
 ``--run`` puts each notebook in a fresh folder ``_build/runs/<name>-<YYYYmmdd-HHMMSS>/``
-so a run never replaces an earlier one. Figures (PNG) and their data (CSV, NPZ) go
+so a run never replaces an earlier one, and renders it as a web page there
+(``html/<name>.html``, with the book's style; references to other chapters stay
+unresolved). Figures (PNG) and their data (CSV, NPZ) go
 to a ``figures/`` folder beside each executed notebook (``BRAKELIB_FIG_DIR``;
 ``_build/figures`` for ``--in-place``).
 
@@ -27,6 +29,8 @@ import argparse
 import datetime
 import os
 import re
+import shutil
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -147,6 +151,38 @@ def execute(nb: Path, out: Path, params: dict, kernel: str, figures: Path) -> st
     return None
 
 
+def render_html(out: Path) -> Path | None:
+    """Render the executed notebook ``out`` as one page beside it (jupyter-book's
+    single-page build, with the book's configuration and style); returns the page,
+    or None (with the reason printed) if it could not be built."""
+    folder = out.parent
+    (folder / "book").mkdir(exist_ok=True)
+    shutil.copy2(BOOK / "references.bib", folder / "book" / "references.bib")
+    if (ROOT / "_static").is_dir():
+        shutil.copytree(ROOT / "_static", folder / "_static", dirs_exist_ok=True)
+    jb = Path(sys.executable).with_name("jupyter-book")
+    cmd = [str(jb), "build", str(out), "--config", str(ROOT / "_config.yml"), "--path-output", str(folder)]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        print(f"run_notebooks: no HTML rendering ({e})", file=sys.stderr)
+        return None
+    html = folder / "_build" / "_page" / out.stem / "html"
+    if done.returncode != 0 or not (html / f"{out.stem}.html").is_file():
+        print(f"run_notebooks: no HTML rendering (jupyter-book exit {done.returncode}; log in {folder / 'html.log'})",
+              file=sys.stderr)
+        (folder / "html.log").write_text(done.stdout + done.stderr)
+        return None
+    target = folder / "html"
+    if target.exists():
+        shutil.rmtree(target)
+    shutil.move(str(html), target)
+    shutil.rmtree(folder / "_build", ignore_errors=True)
+    if (folder / "figures").is_dir():  # the captions link data/<file>
+        shutil.copytree(folder / "figures", target / "data")
+    return target / f"{out.stem}.html"
+
+
 def main(argv=None) -> int:
     a = parse(argv)
     nbs = select(a.only)
@@ -174,6 +210,10 @@ def main(argv=None) -> int:
             print(f"run_notebooks: the failing cell is shown in {os.path.relpath(out, ROOT)}", file=sys.stderr)
             break
         print(f"run_notebooks: {nb.name}: ok in {dt:.1f} s; figures in {os.path.relpath(figures, ROOT)}/", flush=True)
+        if a.run:
+            page = render_html(out)
+            if page is not None:
+                print(f"run_notebooks: rendered {os.path.relpath(page, ROOT)}", flush=True)
     if len(nbs) > 1:
         print("run_notebooks: timings")
         for name, dt, error in timings:
