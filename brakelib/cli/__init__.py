@@ -31,7 +31,7 @@ from .validate import ParamChanges, UsageError, check_output_path, parse_set, re
 __all__ = ["main", "build_parser", "add_param_options", "add_file_options", "params_from_args", "emit",
            "UsageError", "ComputationError", "fmt", "scrub"]
 
-COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "map")
+COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "map", "report")
 #: A non-finite number printed as a word (not part of a name or a path such as nan.toml).
 _NONFINITE = re.compile(r"(?<![A-Za-z0-9_./-])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_/-]|\.[A-Za-z0-9])",
                         re.IGNORECASE)
@@ -197,6 +197,7 @@ def build_parser() -> Parser:
     from brakelib import __version__
     from . import core, dynamics, suppress
     from . import map as map_command
+    from . import report as report_command
 
     parser = Parser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model. "
                     "Run 'brakelib COMMAND --help' for a command's options.")
@@ -207,6 +208,7 @@ def build_parser() -> Parser:
     dynamics.register(sub)
     suppress.register(sub)
     map_command.register(sub)
+    report_command.register(sub)
     return parser
 
 
