@@ -20,6 +20,10 @@ e.g. ``--resume`` on a store), which holds the README's ``toml`` block as
 - ``make run NB=... ARGS=...``: the cheap variant. Running a notebook takes minutes,
   so the test checks what makes such a command fail: the notebook exists and every
   ``-p NAME VALUE`` / ``-y YAML`` name is a parameter its ``parameters`` cell declares.
+- ``cat > FILE <<'TAG'`` here-documents: FILE is written with the lines shown.
+- ``make report PARAMS=FILE``: the cheap variant, ``brakelib report --params FILE
+  --quick`` (a quarter of every horizon) into the scratch folder; the page and its
+  ``summary.json`` must be written.
 - ``make book`` and ``make test``: these are what CI runs (``make test`` is the CI
   job and builds the book), so they are exercised there; here the Makefile must
   define both targets.
@@ -52,6 +56,7 @@ FENCE = re.compile(r"^```([\w-]*)[^\n]*\n(.*?)^```", re.MULTILINE | re.DOTALL)
 SHELL = ("bash", "sh", "shell", "console")
 NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?%?$")
 SCHEDULER = "SCHEDULER_HOST:8786"  # the README's placeholder for the scheduler's address
+HEREDOC = re.compile(r"<<-?'?(\w+)'?")  # cat > FILE <<'TAG' ... TAG
 WAIT = 120.0  # s: the most a dask process may take to come up (2 busy cores)
 
 
@@ -98,8 +103,21 @@ def shell_commands() -> list[tuple[int, int, str, str | None]]:
                 cmds.append((cmd, "\n".join(lines[j:k])))
                 i = k
         else:
-            cmds = [(line, None) for line in joined(body.splitlines())
-                    if line.strip() and not line.startswith("#")]
+            cmds = []
+            lines = joined(body.splitlines())
+            i = 0
+            while i < len(lines):
+                line = lines[i]
+                i += 1
+                if not line.strip() or line.startswith("#"):
+                    continue
+                tag = HEREDOC.search(line)
+                if tag:  # the here-document's lines travel with the command as its "input"
+                    end = lines.index(tag.group(1), i)
+                    cmds.append((line, "\n".join(lines[i:end]) + "\n"))
+                    i = end + 1
+                else:
+                    cmds.append((line, None))
         found += [(b, i, c, out) for i, (c, out) in enumerate(cmds)]
     return found
 
@@ -274,6 +292,18 @@ def exercise(block: Block, command: str, shown: str | None) -> None:
         return
     if prog == "dask" and words[1:2] in (["scheduler"], ["worker"]):
         start_dask(block, words)
+        return
+    if prog == "cat" and len(words) >= 3 and words[1] == ">" and HEREDOC.search(command):
+        (block.path / words[2]).write_text(shown)  # a here-document: write the file it shows
+        return
+    if prog == "make" and words[1] == "report":
+        # the cheap variant: --quick (a quarter of every horizon), into the scratch folder
+        opts = dict(w.split("=", 1) for w in words[2:])
+        rc, out = run_cli(["report", "--params", opts["PARAMS"], "--quick", "--out", str(block.path / "report"),
+                           *shlex.split(opts.get("ARGS", ""))])
+        assert rc == 0, out
+        assert (block.path / "report" / "index.html").stat().st_size > 0
+        assert json.loads((block.path / "report" / "summary.json").read_text())
         return
     if prog == "make" and words[1:] in (["book"], ["test"]):
         assert re.search(rf"^{words[1]}:", (ROOT / "Makefile").read_text(), re.MULTILINE)
