@@ -8,6 +8,7 @@ Run in-process through :func:`brakelib.cli.main` (cheap); a few through
 from __future__ import annotations
 
 import os
+import json
 import subprocess
 import sys
 
@@ -34,8 +35,6 @@ CLI_CASES = [
     (["criteria", "--set", "theta_A=0.1", "--set", "theta_A_deg=5"], "theta_A"),
     (["criteria", "--preset", "real", "--set", "theta_A=0.1", "--set", "theta_A_deg=5"], "theta_A"),
     (["params", "--set", "theta=0.3", "--set", "theta_deg=20"], "theta"),
-    (["criteria", "--set", "alpha_mu=1e308"], "alpha_mu"),
-    (["criteria", "--set", "k_H=1e308"], "k_H"),
     (["params", "--set", "k_a=1e999"], "k_a"),
     (["params", "--set", "theta_deg=-5"], "theta_deg"),
     (["params", "--set", "theta_deg=95"], "theta_deg"),
@@ -170,7 +169,6 @@ TOML_CASES = [
     ("c_a = -1\n", "c_a"),
     ("theta_deg = 100\n", "theta_deg"),
     ('name = "my brake"\n', "name"),
-    ("alpha_mu = 1e308\n", "alpha_mu"),
 ]
 
 
@@ -250,11 +248,32 @@ def test_bad_notebook_parameter(cell):
     (["simulate", "--t-end", "1", "--n-out", "5", "--dt", "1e-300"], "--dt"),
     (["poincare", "--value", "nan"], "--value"),
     (["bifurcation", "--param", "name"], "--param"),
-    (["criteria", "--set", "alpha_mu=1e308"], "alpha_mu"),
+    (["params", "--set", "k_a=1e999"], "k_a"),
 ])
 def test_bad_input_through_the_entry_point(argv, name):
     r = subprocess.run([sys.executable, "-m", "brakelib", *argv], capture_output=True, text=True, timeout=120)
     assert_one_line_error(r.returncode, r.stdout, r.stderr, name)
+
+
+@pytest.mark.parametrize("argv,name", [
+    (["criteria", "--set", "alpha_mu=1e308"], "alpha_mu"),
+    (["criteria", "--set", "k_H=1e308"], "k_H"),
+    (["criteria", "--set", "beta_mu=1e-308"], "beta_mu"),
+    (["criteria", "--set", "V=1e-308"], "V"),
+])
+def test_overflow_in_the_closed_forms_is_undefined_with_its_reason(capsys, argv, name):
+    """Magnitudes that overflow double precision inside eqs. (8)-(21): each entry that
+    cannot be computed says 'undefined' with a reason naming the parameter, nothing
+    prints inf or nan, and JSON has null beside the reason."""
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "undefined" in out and f"{name}=" in out, out
+    assert not {"nan", "inf", "-inf"} & set(out.lower().replace("(", " ").replace(")", " ").split()), out
+    assert main(argv + ["--json"]) == 0
+    d = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"non-finite {c} in JSON"))
+    undefined = [k for k, v in d.items() if v is None and f"{k}_reason" in d]
+    assert undefined and all(name + "=" in d[f"{k}_reason"] for k in undefined), d
 
 
 def test_unexpected_error_is_one_line_exit_1(capsys, monkeypatch):

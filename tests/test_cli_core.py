@@ -306,7 +306,7 @@ def test_non_finite_results_become_null_with_reason(capsys):
     for k, v in d.items():
         if v is None and not k.endswith("_reason") and not k.startswith("limit_cycle_"):
             assert d.get(f"{k}_reason"), k
-    assert "V=1e-308" in err  # the warning names the parameter that overflowed
+    assert "V=1e-308" in d["c_eff_reason"]  # the reason names the parameter that overflowed
     rc, out, _ = run_main(capsys, "criteria", "--set", "V=1e-308")
     assert not any(w in out.lower().split() for w in ("nan", "inf", "-inf"))
 

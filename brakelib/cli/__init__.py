@@ -196,7 +196,7 @@ def build_parser() -> Parser:
     """The ``brakelib`` parser with every subcommand."""
     from brakelib import __version__
     from . import core, dynamics, suppress
-    from . import map as map_command
+    from . import maps as map_command
     from . import report as report_command
 
     parser = Parser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model. "

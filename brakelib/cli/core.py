@@ -84,20 +84,20 @@ def _criteria(args: argparse.Namespace) -> None:
         for k in ("zeta_c", "k_mu1", "k_mu2", "Delta", "coupling", "c_si", "c_eff", "mu_crit_stiffness",
                   "mu_crit_negative_sliding"):
             v = out[k]
-            lines.append(f"{k:<26} {fmt(v) if v is not None else 'none':>14} {units.get(k, '') if v is not None else ''}"
+            lines.append(f"{k:<26} {fmt(v) if v is not None else 'undefined':>14} {units.get(k, '') if v is not None else ''}"
                          .rstrip())
             if out.get(k + "_reason"):
                 lines.append(f"{'':<26} ({out[k + '_reason']})")
         f = squeal["squeal_frequency_hz"]
         lines.append(f"{'squeal frequency':<26} {fmt(f, '.6g'):>14} Hz (linear, eq. 13)" if f is not None and
                      math.isfinite(f) else
-                     f"{'squeal frequency':<26} {'none':>14} ({squeal['squeal_frequency_hz_reason'] or 'not finite'})")
+                     f"{'squeal frequency':<26} {'undefined':>14} ({squeal['squeal_frequency_hz_reason'] or 'not finite'})")
         a = squeal["limit_cycle_velocity_amplitude"]
         if a is not None:
             lines.append(f"{'squeal amplitude':<26} {fmt(a, '.4g'):>14} m/s sprag velocity, "
                          f"{fmt(squeal['limit_cycle_displacement_amplitude'], '.4g')} m (eq. 15)")
         else:
-            lines.append(f"{'squeal amplitude':<26} {'none':>14} ({squeal['limit_cycle_reason']})")
+            lines.append(f"{'squeal amplitude':<26} {'undefined':>14} ({squeal['limit_cycle_reason']})")
         lines.append(f"verdict: {sentence}")
         return "\n".join(lines)
 
