@@ -64,3 +64,73 @@ def diag_jac(y, p, J):
     for i in range(y.shape[0]):
         for j in range(y.shape[0]):
             J[i, j] = p[i] if i == j else 0.0
+
+
+# -- normal forms with closed-form periodic orbits (brakelib.dynamics.orbits, continuation)
+
+@njit(cache=True)
+def stuart_landau_rhs(y, p, out):
+    """Hopf normal form (Stuart-Landau), p = [mu, omega, a, b]: in w = x + i y,
+    w' = (mu + i omega) w + (a + i b) |w|^2 w. For mu a < 0 the circle
+    r^2 = -mu / a is a periodic orbit of period 2 pi / (omega + b r^2) with
+    nontrivial Floquet multiplier exp(-2 mu T); the Hopf point mu = 0 has first
+    Lyapunov coefficient l1 = 2 a / omega with Kuznetsov's normalisation <q, q> = 1."""
+    mu, w, a, b = p[0], p[1], p[2], p[3]
+    r2 = y[0] * y[0] + y[1] * y[1]
+    out[0] = mu * y[0] - w * y[1] + (a * y[0] - b * y[1]) * r2
+    out[1] = w * y[0] + mu * y[1] + (b * y[0] + a * y[1]) * r2
+
+
+@njit(cache=True)
+def stuart_landau_jac(y, p, J):
+    mu, w, a, b = p[0], p[1], p[2], p[3]
+    x, v = y[0], y[1]
+    r2 = x * x + v * v
+    J[0, 0] = mu + a * r2 + (a * x - b * v) * 2.0 * x
+    J[0, 1] = -w - b * r2 + (a * x - b * v) * 2.0 * v
+    J[1, 0] = w + b * r2 + (b * x + a * v) * 2.0 * x
+    J[1, 1] = mu + a * r2 + (b * x + a * v) * 2.0 * v
+
+
+@njit(cache=True)
+def bautin_rhs(y, p, out):
+    """Bautin (generalised Hopf) normal form, p = [mu, beta, omega]:
+    r' = r (mu + beta r^2 - r^4), phi' = omega. Cycles r^2 = (beta +- sqrt(beta^2 +
+    4 mu)) / 2; for beta > 0 they meet in a fold of cycles at mu = -beta^2 / 4,
+    r^2 = beta / 2; the Hopf point mu = 0 is subcritical (l1 = 2 beta / omega)."""
+    mu, be, w = p[0], p[1], p[2]
+    r2 = y[0] * y[0] + y[1] * y[1]
+    g = mu + be * r2 - r2 * r2
+    out[0] = g * y[0] - w * y[1]
+    out[1] = w * y[0] + g * y[1]
+
+
+@njit(cache=True)
+def bautin_jac(y, p, J):
+    mu, be, w = p[0], p[1], p[2]
+    x, v = y[0], y[1]
+    r2 = x * x + v * v
+    g = mu + be * r2 - r2 * r2
+    dg = be - 2.0 * r2  # dg/d(r2)
+    J[0, 0] = g + x * dg * 2.0 * x
+    J[0, 1] = -w + x * dg * 2.0 * v
+    J[1, 0] = w + v * dg * 2.0 * x
+    J[1, 1] = g + v * dg * 2.0 * v
+
+
+def stuart_landau_system(mu=1.0, omega=2.0, a=-1.0, b=0.5):
+    """The Stuart-Landau oscillator as a :class:`brakelib.dynamics.system.System`."""
+    from brakelib.dynamics.system import System
+
+    return System(rhs=stuart_landau_rhs, jac=stuart_landau_jac, p=np.array([mu, omega, a, b], dtype=float),
+                  y0=np.array([0.1, 0.0]), dt=2e-3, time_scale=2 * np.pi / abs(omega), limit=1e6,
+                  state_names=("x", "y"), equilibrium=np.zeros(2), label="Stuart-Landau")
+
+
+def bautin_system(mu=-0.1, beta=1.0, omega=1.0):
+    """The Bautin normal form as a :class:`brakelib.dynamics.system.System`."""
+    from brakelib.dynamics.system import System
+
+    return System(rhs=bautin_rhs, jac=bautin_jac, p=np.array([mu, beta, omega], dtype=float),
+                  y0=np.array([0.9, 0.0]), dt=2e-3, time_scale=2 * np.pi / abs(omega), limit=1e6,
+                  state_names=("x", "y"), equilibrium=np.zeros(2), label="Bautin")

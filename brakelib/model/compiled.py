@@ -12,6 +12,7 @@ from numba import njit
 
 from brakelib.dynamics import kernels
 from brakelib.dynamics.lyapunov import lyapunov_kernel
+from brakelib.dynamics.orbits import section_flow_kernel
 from brakelib.dynamics.poincare import poincare_kernel
 from brakelib.model import equations as _eq
 
@@ -33,5 +34,14 @@ def brake_poincare_kernel(z, p, h, method, rtol, atol, hmin, limit, t_transient,
                            k, value, direction, pts_out, t_out, ws, J)
 
 
+@njit(cache=True)
+def brake_section_flow_kernel(m, z, p, h, method, rtol, atol, hmin, limit, t_max, k, value, direction, n_cross,
+                              ws, J, ext):
+    """:func:`brakelib.dynamics.orbits.section_flow_kernel` for eqs. (1)-(5)."""
+    return section_flow_kernel(_eq.rhs, _eq.jac, 4, m, z, p, h, method, rtol, atol, hmin, limit, t_max, k, value,
+                               direction, n_cross, ws, J, ext)
+
+
 kernels.register("lyapunov", _eq.rhs, _eq.jac, brake_lyapunov_kernel)
 kernels.register("poincare", _eq.rhs, _eq.jac, brake_poincare_kernel)
+kernels.register("section_flow", _eq.rhs, _eq.jac, brake_section_flow_kernel)

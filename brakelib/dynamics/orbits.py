@@ -1,0 +1,503 @@
+"""Periodic orbits by (multiple) shooting on a Poincare section, with their Floquet
+multipliers.
+
+A periodic orbit that crosses the plane z[k] = c in ``direction`` ``N`` times per
+period is a fixed point of the N-th iterate of the Poincare map P. Multiple shooting
+(Keller 1968; the form of AUTO's and COCO's shooting without collocation) takes one
+unknown point x_i on the plane per segment, i = 1..S, each segment running N / S
+crossings, and solves
+
+    P^(N/S)(x_i) - x_(i+1) = 0,  i = 1..S  (x_(S+1) = x_1)
+
+by Newton's method on the n - 1 free coordinates of each x_i (the plane coordinate is
+fixed at c). The derivative of one segment map is obtained from the monodromy
+(state-transition) matrix Phi of the variational equations dPhi/dt = J(y) Phi,
+integrated by the one integrator core (:func:`brakelib.dynamics.integrate.advance`
+with m = n tangent vectors) together with the state, and projected onto the plane:
+
+    DP = (I - f(y_T) e_k^T / f_k(y_T)) Phi(T)
+
+(f the vector field at the landing point; the correction removes the change of
+return time). Its reduced (n - 1) x (n - 1) block enters the Newton matrix; the
+product of the S blocks around the orbit is the linearised N-th return map, whose
+eigenvalues are the orbit's nontrivial Floquet multipliers (the n-th multiplier of
+the full monodromy, 1, belongs to the flow direction). Single shooting (S = 1) is the
+special case; with S = N the Newton matrix is block-cyclic and stays well conditioned
+where the product of N maps is not (long periods near the end of a period-doubling
+cascade, strongly unstable orbits embedded in a chaotic attractor).
+
+Crossings are located inside a step on the integrator's dense output (DOPRI5's 4th
+order continuous extension, or the cubic Hermite for RK4), tangents included, by
+bisection to 1e-14 of the step.
+
+Units: times in the system's time unit (s for the brake), multipliers dimensionless,
+Floquet exponents ln|m| / T in 1/time unit.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from brakelib.dynamics import integrate as _int
+from brakelib.dynamics import kernels as _kernels
+from brakelib.dynamics.system import System, as_system
+
+__all__ = ["SegmentFlow", "PeriodicOrbit", "OrbitSettings", "section_flow", "section_flow_kernel",
+           "periodic_orbit", "orbit_from_simulation", "orbit_trajectory", "reduced_map"]
+
+S_TOL = 1e-14
+
+
+@njit(cache=False, inline="always")
+def _dense(ws, z, i, h, s, method):
+    if method == _int.RK4:
+        return _int.hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h, s)
+    return _int.dopri_dense(ws, i, h, s)
+
+
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.dynamics.integrate._CACHE_SYSTEM_ARGS
+def section_flow_kernel(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, t_max, k, value, direction,
+                        n_cross, ws, J, ext):
+    """Integrate z = [y (n), Q (n x m)] from t = 0 until the ``n_cross``-th crossing
+    of z[k] = value in ``direction`` (+1 upwards, -1 downwards; a start on the plane
+    does not count) and overwrite z with the full state (tangents included) at that
+    crossing. ``ext`` (2, n) receives the minimum and maximum of y over the step
+    end points. Returns (status, t_cross, steps, h_next)."""
+    _int.init_workspace(rhs, jac, n, m, z, p, ws, J)
+    dim = z.shape[0]
+    for i in range(n):
+        ext[0, i] = z[i]
+        ext[1, i] = z[i]
+    t = 0.0
+    steps = 0
+    count = 0
+    while t < t_max:
+        h_taken, h_next = _int.advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J)
+        if h_taken < 0:
+            return _int.STEP_UNDERFLOW, t, steps, h
+        steps += 1
+        if _int.diverged(z, n, limit):
+            return _int.DIVERGED, t, steps, h
+        g0 = ws[8, k] - value
+        g1 = z[k] - value
+        up = g0 < 0.0 and g1 >= 0.0
+        down = g0 > 0.0 and g1 <= 0.0
+        if (up and direction >= 0) or (down and direction <= 0):
+            count += 1
+            if count == n_cross:
+                lo = 0.0
+                hi = 1.0
+                while hi - lo > S_TOL:
+                    mid = 0.5 * (lo + hi)
+                    gm = _dense(ws, z, k, h_taken, mid, method) - value
+                    if (gm < 0.0) == (g0 < 0.0) and gm != 0.0:
+                        lo = mid
+                    else:
+                        hi = mid
+                s = 0.5 * (lo + hi)
+                # interpolate every component into ws[6] (free after the step), then copy
+                for i in range(dim):
+                    ws[6, i] = _dense(ws, z, i, h_taken, s, method)
+                for i in range(dim):
+                    z[i] = ws[6, i]
+                z[k] = value
+                return _int.OK, t + s * h_taken, steps, h_next
+        for i in range(n):
+            if z[i] < ext[0, i]:
+                ext[0, i] = z[i]
+            if z[i] > ext[1, i]:
+                ext[1, i] = z[i]
+        t = t + h_taken
+        if method != _int.RK4:
+            h = h_next
+    return -1, t, steps, h
+
+
+@dataclass(frozen=True)
+class OrbitSettings:
+    """How orbits are integrated and converged.
+
+    ``method`` "dopri5" (adaptive, ``rtol``/``atol``; default) or "rk4" (fixed step
+    ``dt``, default the system's); ``atol`` None scales with the system
+    (``rtol`` times the largest |y| at the start point, floored at ``rtol``);
+    ``tol`` the Newton tolerance on the scaled residual (each coordinate divided by
+    its extent over the orbit); ``max_iter`` Newton iterations; ``t_max_factor``:
+    a segment is abandoned after this many system time scales per crossing.
+    """
+
+    method: str = "dopri5"
+    rtol: float = 1e-11
+    atol: float | None = None
+    dt: float | None = None
+    tol: float = 1e-9
+    max_iter: int = 20
+    t_max_factor: float = 200.0
+
+    def __post_init__(self):
+        _int.method_code(self.method)
+        if not (0 < self.rtol < 1e-2):
+            raise ValueError(f"rtol={self.rtol!r}: must be in (0, 1e-2)")
+        if self.atol is not None and not self.atol > 0:
+            raise ValueError(f"atol={self.atol!r}: must be > 0")
+        if self.dt is not None and not self.dt > 0:
+            raise ValueError(f"dt={self.dt!r}: must be > 0")
+        if not self.tol > 0:
+            raise ValueError(f"tol={self.tol!r}: must be > 0")
+        if int(self.max_iter) < 1:
+            raise ValueError(f"max_iter={self.max_iter!r}: must be >= 1")
+
+
+@dataclass(frozen=True)
+class SegmentFlow:
+    """The flow from ``start`` (on the plane) to the ``crossings``-th crossing:
+    ``end`` (n), ``time``, ``monodromy`` Phi (n x n, None if not computed),
+    ``field_end`` f(end), ``extremes`` (2, n) min/max of the state on the way."""
+
+    start: np.ndarray
+    end: np.ndarray
+    time: float
+    monodromy: np.ndarray | None
+    field_end: np.ndarray
+    extremes: np.ndarray
+    steps: int
+
+
+def _atol(settings: OrbitSettings, y: np.ndarray) -> float:
+    if settings.atol is not None:
+        return float(settings.atol)
+    return settings.rtol * max(float(np.max(np.abs(y))), 1.0e-300) if np.any(y) else settings.rtol
+
+
+def section_flow(system, y0, index: int, value: float, direction: int = 1, crossings: int = 1, *,
+                 monodromy: bool = True, settings: OrbitSettings | None = None, p=None,
+                 atol_ref: np.ndarray | None = None) -> SegmentFlow:
+    """Flow ``y0`` of ``system`` to its ``crossings``-th crossing of z[index] = value.
+
+    ``p`` overrides the system's parameter vector (continuation). With
+    ``monodromy`` the state-transition matrix of the variational equations comes
+    along (same integrator, same steps). Raises RuntimeError on divergence, step
+    underflow, or when no crossing occurs within the time limit.
+    """
+    sys_ = as_system(system)
+    st = settings or OrbitSettings()
+    n = sys_.n
+    y = np.asarray(y0, dtype=float).ravel()
+    m = n if monodromy else 0
+    z = np.zeros(n + n * m)
+    z[:n] = y
+    for i in range(m):
+        z[n + i * m + i] = 1.0
+    ws, J = _int.new_workspace(n, m)
+    ext = np.empty((2, n))
+    code = _int.method_code(st.method)
+    pa = np.ascontiguousarray(sys_.p if p is None else p, dtype=float)
+    h = (sys_.dt if st.dt is None else st.dt) if code == _int.RK4 else sys_.time_scale * 1e-3
+    t_max = st.t_max_factor * sys_.time_scale * crossings
+    hmin = 1e-14 * sys_.time_scale
+    atol = _atol(st, y if atol_ref is None else atol_ref)
+    kern = _kernels.kernel("section_flow", section_flow_kernel, sys_.rhs, sys_.jac, n)
+    status, t, steps, _ = kern(m, z, pa, float(h), code, st.rtol, atol, hmin, float(sys_.limit), float(t_max),
+                               int(index), float(value), int(direction), int(crossings), ws, J, ext)
+    if status == -1:
+        raise RuntimeError(f"section_flow({sys_.label}): no crossing {crossings} of plane {index} = {value:g} "
+                           f"within t = {t_max:.4g} (the orbit does not return to the section)")
+    if status != _int.OK:
+        raise RuntimeError(f"section_flow({sys_.label}): {_int.STATUS_MESSAGES[status]} (t = {t:.6g})")
+    f = np.empty(n)
+    sys_.rhs(z[:n], pa, f)
+    Phi = z[n:].reshape(n, n).copy() if monodromy else None
+    return SegmentFlow(start=y.copy(), end=z[:n].copy(), time=float(t), monodromy=Phi, field_end=f,
+                       extremes=ext, steps=int(steps))
+
+
+def reduced_map(seg: SegmentFlow, index: int) -> np.ndarray:
+    """The (n-1) x (n-1) derivative of the section map of ``seg`` in the free
+    coordinates: (I - f e_k^T / f_k) Phi with row and column ``index`` removed."""
+    n = seg.end.size
+    f = seg.field_end
+    if f[index] == 0.0:
+        raise RuntimeError("the flow is tangent to the section at the landing point (f_k = 0)")
+    proj = np.eye(n) - np.outer(f, np.eye(n)[index]) / f[index]
+    D = proj @ seg.monodromy
+    keep = [i for i in range(n) if i != index]
+    return D[np.ix_(keep, keep)]
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A periodic orbit on the section z[``index``] = ``value`` (``plane`` names it).
+
+    ``points`` (S, n): the shooting points on the plane (S segments); ``crossings``:
+    crossings of the plane in ``direction`` per period (the period "in section
+    crossings", what a Poincare map shows as distinct points); ``period``: the period
+    in time; ``segment_times``; ``multipliers``: the n - 1 nontrivial Floquet
+    multipliers (eigenvalues of the linearised return map, sorted by decreasing
+    modulus); ``floquet``: the n eigenvalues of the full monodromy matrix
+    ``monodromy`` (one is 1, the flow direction, to integration accuracy);
+    ``extremes`` (2, n) min/max of each coordinate over the orbit; ``residual``
+    (scaled) and ``residuals`` (Newton history, first entry is the initial guess);
+    ``parameters`` the parameter vector it was computed at.
+
+    Accuracy: multipliers are eigenvalues of a matrix whose entries carry the
+    integration error (about ``rtol``) and round-off relative to its largest
+    entries, so a multiplier below ~1e-8 of the largest (the stick zone's fast
+    contraction, e.g. exp(-69 T) for the fundamental model) is not resolved: its
+    modulus is an upper bound, not a value. Those near the unit circle, which
+    decide stability and bifurcations, are accurate to about 1e-8.
+    """
+
+    points: np.ndarray
+    index: int
+    plane: str
+    value: float
+    direction: int
+    crossings: int
+    period: float
+    segment_times: np.ndarray
+    multipliers: np.ndarray
+    floquet: np.ndarray
+    monodromy: np.ndarray = field(repr=False)
+    extremes: np.ndarray = field(repr=False)
+    residual: float = 0.0
+    residuals: tuple = ()
+    iterations: int = 0
+    parameters: np.ndarray = field(default=None, repr=False)
+    return_map: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def stable(self) -> bool:
+        """All nontrivial multipliers strictly inside the unit circle."""
+        return bool(np.all(np.abs(self.multipliers) < 1.0))
+
+    @property
+    def exponents(self) -> np.ndarray:
+        """Floquet exponents ln|m| / T of the nontrivial multipliers (1/time unit);
+        they equal the orbit's Lyapunov exponents other than the zero one."""
+        with np.errstate(divide="ignore"):
+            return np.log(np.abs(self.multipliers)) / self.period
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        """Peak-to-peak extent of each coordinate over the orbit."""
+        return self.extremes[1] - self.extremes[0]
+
+    def unstable_dimension(self) -> int:
+        """Number of multipliers outside the unit circle."""
+        return int(np.sum(np.abs(self.multipliers) > 1.0))
+
+    def as_dict(self) -> dict:
+        return {"points": self.points.tolist(), "plane": self.plane, "value": self.value,
+                "direction": self.direction, "crossings": self.crossings, "period": self.period,
+                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+                "stable": self.stable, "amplitude": self.amplitude.tolist(), "residual": self.residual,
+                "iterations": self.iterations}
+
+
+class _Shooting:
+    """Residual and Newton matrix of the multiple-shooting equations (module doc)."""
+
+    def __init__(self, system: System, index, value, direction, crossings, segments, settings):
+        self.sys = system
+        self.n = system.n
+        self.k = int(index)
+        self.value = float(value)
+        self.direction = int(direction)
+        self.N = int(crossings)
+        self.S = int(segments)
+        self.per = self.N // self.S
+        self.st = settings
+        self.keep = [i for i in range(self.n) if i != self.k]
+
+    def full(self, u: np.ndarray) -> np.ndarray:
+        X = np.empty((self.S, self.n))
+        X[:, self.k] = self.value
+        X[:, self.keep] = u.reshape(self.S, self.n - 1)
+        return X
+
+    def flows(self, u, p, monodromy=True, atol_ref=None):
+        X = self.full(u)
+        return [section_flow(self.sys, X[i], self.k, self.value, self.direction, self.per, monodromy=monodromy,
+                             settings=self.st, p=p, atol_ref=atol_ref) for i in range(self.S)]
+
+    def residual(self, u, p, segs=None, atol_ref=None):
+        segs = segs if segs is not None else self.flows(u, p, monodromy=False, atol_ref=atol_ref)
+        X = self.full(u)
+        r = np.empty((self.S, self.n - 1))
+        for i, s in enumerate(segs):
+            r[i] = s.end[self.keep] - X[(i + 1) % self.S, self.keep]
+        return r.ravel()
+
+    def jacobian(self, segs) -> np.ndarray:
+        d = self.n - 1
+        A = np.zeros((self.S * d, self.S * d))
+        for i, s in enumerate(segs):
+            A[i * d:(i + 1) * d, i * d:(i + 1) * d] += reduced_map(s, self.k)
+            j = (i + 1) % self.S
+            A[i * d:(i + 1) * d, j * d:(j + 1) * d] -= np.eye(d)
+        return A
+
+    def return_map(self, segs) -> np.ndarray:
+        M = np.eye(self.n - 1)
+        for s in segs:
+            M = reduced_map(s, self.k) @ M
+        return M
+
+    def orbit(self, u, p, segs, residual, residuals, iterations) -> PeriodicOrbit:
+        M = self.return_map(segs)
+        mult = np.linalg.eigvals(M)
+        mult = mult[np.argsort(-np.abs(mult), kind="stable")]
+        Phi = np.eye(self.n)
+        for s in segs:
+            Phi = s.monodromy @ Phi
+        fl = np.linalg.eigvals(Phi)
+        ext = np.stack([np.min([s.extremes[0] for s in segs], axis=0), np.max([s.extremes[1] for s in segs], axis=0)])
+        times = np.array([s.time for s in segs])
+        name = self.sys.state_names[self.k] if self.k < len(self.sys.state_names) else f"z[{self.k}]"
+        return PeriodicOrbit(points=self.full(u), index=self.k, plane=name, value=self.value,
+                             direction=self.direction, crossings=self.N, period=float(times.sum()),
+                             segment_times=times, multipliers=mult, floquet=fl[np.argsort(-np.abs(fl))],
+                             monodromy=Phi, extremes=ext, residual=float(residual), residuals=tuple(residuals),
+                             iterations=int(iterations), parameters=np.array(p, dtype=float), return_map=M)
+
+    def scale(self, ext) -> np.ndarray:
+        """Per free coordinate: its extent over the orbit (floored), tiled over segments."""
+        span = ext[1] - ext[0]
+        span = np.maximum(span, 1e-12 * np.maximum(np.abs(ext).max(axis=0), 1e-300))
+        span = np.where(span > 0, span, 1.0)
+        return np.tile(span[self.keep], self.S)
+
+
+def _segments(crossings: int, segments) -> int:
+    if segments is None:
+        return crossings
+    s = int(segments)
+    if s < 1 or crossings % s:
+        raise ValueError(f"segments={segments!r}: must divide crossings={crossings} (1 = single shooting)")
+    return s
+
+
+def periodic_orbit(system, guess, plane, value: float | None = None, direction: int = 1, crossings: int = 1, *,
+                   segments: int | None = None, settings: OrbitSettings | None = None, p=None) -> PeriodicOrbit:
+    """Converge a periodic orbit from ``guess`` by Newton's method on the section.
+
+    ``guess``: one state near the orbit (its plane coordinate is replaced by
+    ``value``; the other shooting points are found by flowing it) or an (S, n) array
+    of shooting points. ``plane``: coordinate name or index; ``value``: plane value
+    (default: the guess's coordinate); ``direction`` +1/-1; ``crossings``: crossings
+    per period; ``segments``: shooting segments (default ``crossings``: multiple
+    shooting, one segment per crossing; 1: single shooting). Raises RuntimeError
+    when Newton does not converge (the message gives the residual history).
+    """
+    sys_ = as_system(system)
+    st = settings or OrbitSettings()
+    k, _ = sys_.plane_index(plane)
+    if direction not in (-1, 1):
+        raise ValueError(f"direction={direction!r}: must be +1 or -1")
+    if int(crossings) < 1:
+        raise ValueError(f"crossings={crossings!r}: must be >= 1")
+    S = _segments(int(crossings), segments)
+    pvec = np.asarray(sys_.p if p is None else p, dtype=float)
+    g = np.asarray(guess, dtype=float)
+    if value is None:
+        value = float(g.reshape(-1, sys_.n)[0, k])
+    sh = _Shooting(sys_, k, value, direction, int(crossings), S, st)
+    if g.ndim == 1:
+        if g.size != sys_.n or not np.all(np.isfinite(g)):
+            raise ValueError(f"guess: must be {sys_.n} finite numbers")
+        x = g.copy()
+        x[k] = value
+        # land on the section first, then spread the shooting points along the orbit
+        x = section_flow(sys_, x, k, value, direction, 1, monodromy=False, settings=st, p=pvec).end
+        X = [x]
+        for _ in range(S - 1):
+            X.append(section_flow(sys_, X[-1], k, value, direction, sh.per, monodromy=False, settings=st,
+                                  p=pvec).end)
+        X = np.array(X)
+    else:
+        if g.shape != (S, sys_.n):
+            raise ValueError(f"guess: an array of shape ({S}, {sys_.n}) for {S} segments")
+        X = g.copy()
+        X[:, k] = value
+    u = X[:, sh.keep].ravel()
+    return newton_orbit(sh, u, pvec)
+
+
+def newton_orbit(sh: _Shooting, u: np.ndarray, p: np.ndarray) -> PeriodicOrbit:
+    """Newton iterations of the shooting equations at fixed parameters."""
+    residuals = []
+    X0 = sh.full(u)
+    for it in range(sh.st.max_iter + 1):
+        segs = sh.flows(u, p, monodromy=True, atol_ref=X0[0])
+        r = sh.residual(u, p, segs)
+        ext = np.stack([np.min([s.extremes[0] for s in segs], axis=0),
+                        np.max([s.extremes[1] for s in segs], axis=0)])
+        sc = sh.scale(ext)
+        res = float(np.max(np.abs(r) / sc))
+        residuals.append(res)
+        if res < sh.st.tol:
+            return sh.orbit(u, p, segs, res, residuals, it)
+        if it == sh.st.max_iter or not np.isfinite(res) or (it > 3 and res > 1e3 * residuals[0]):
+            break
+        A = sh.jacobian(segs)
+        try:
+            du = np.linalg.solve(A, -r)
+        except np.linalg.LinAlgError:
+            du = np.linalg.lstsq(A, -r, rcond=None)[0]
+        # damp steps that leave the orbit's extent (keeps the iterate near the orbit)
+        lim = float(np.max(np.abs(du) / sc))
+        if lim > 0.5:
+            du *= 0.5 / lim
+        u = u + du
+    hist = ", ".join(f"{x:.2e}" for x in residuals)
+    raise RuntimeError(f"periodic_orbit({sh.sys.label}): Newton did not converge in {len(residuals) - 1} "
+                       f"iterations (scaled residuals {hist})")
+
+
+def orbit_from_simulation(system, plane, value: float | None = None, direction: int = 1, *,
+                          t_transient: float | None = None, n_points: int = 128, max_crossings: int = 64,
+                          tol: float = 1e-3, settings: OrbitSettings | None = None, y0=None,
+                          segments: int | None = None) -> PeriodicOrbit:
+    """A periodic orbit converged from a simulation: integrate past ``t_transient``
+    (default 200 system time scales), collect ``n_points`` section crossings, take the
+    period in crossings N from :func:`brakelib.dynamics.bifurcation.estimate_period`
+    (at most ``max_crossings``), and converge from the last N points. Works for
+    attracting orbits; for unstable ones pass a guess to :func:`periodic_orbit`."""
+    from brakelib.dynamics.bifurcation import estimate_period
+    from brakelib.dynamics.poincare import default_plane_value, poincare_section
+
+    sys_ = as_system(system)
+    k, name = sys_.plane_index(plane)
+    value = default_plane_value(sys_, name) if value is None else float(value)
+    t_tr = 200.0 * sys_.time_scale if t_transient is None else float(t_transient)
+    sec = poincare_section(sys_, k, value, direction, t_transient=t_tr, n_points=n_points, y0=y0)
+    N = estimate_period(sec.points, k, K=min(n_points, 2 * max_crossings), tol=tol)
+    if N < 1:
+        raise RuntimeError(f"orbit_from_simulation({sys_.label}): the motion after the transient is not periodic "
+                           f"with at most {max_crossings} crossings (estimate_period gave {N})")
+    S = N if segments is None else segments
+    guess = sec.points[-N:] if S == N else sec.points[-1]
+    return periodic_orbit(sys_, guess, k, value, direction, N, segments=S, settings=settings)
+
+
+def orbit_trajectory(system, orbit: PeriodicOrbit, n_out: int = 2000, p=None) -> tuple[np.ndarray, np.ndarray]:
+    """(t, Y): the orbit sampled at ``n_out`` times over one period, from its first
+    shooting point, by the same integrator (DOPRI5 at rtol 1e-10)."""
+    sys_ = as_system(system)
+    n = sys_.n
+    pa = np.ascontiguousarray(sys_.p if p is None else (orbit.parameters if p is None else p), dtype=float)
+    if p is None and orbit.parameters is not None:
+        pa = np.ascontiguousarray(orbit.parameters, dtype=float)
+    t_out = np.linspace(0.0, orbit.period, int(n_out))
+    Y = np.empty((t_out.size, n))
+    y = orbit.points[0].copy()
+    ws, J = _int.new_workspace(n, 0)
+    _int.init_workspace(sys_.rhs, sys_.jac, n, 0, y, pa, ws, J)
+    atol = 1e-10 * max(float(np.max(np.abs(orbit.points))), 1e-300)
+    status, _ = _int.integrate_sampled(sys_.rhs, sys_.jac, n, 0, y, pa, sys_.time_scale * 1e-3, _int.DOPRI5, 1e-10,
+                                       atol, 1e-14 * sys_.time_scale, sys_.limit, t_out, Y, ws, J)
+    if status != _int.OK:
+        raise RuntimeError(f"orbit_trajectory({sys_.label}): {_int.STATUS_MESSAGES[status]}")
+    return t_out, Y
