@@ -479,7 +479,15 @@ def orbit_from_simulation(system, plane, value: float | None = None, direction: 
                            f"with at most {max_crossings} crossings (estimate_period gave {N})")
     S = N if segments is None else segments
     guess = sec.points[-N:] if S == N else sec.points[-1]
-    return periodic_orbit(sys_, guess, k, value, direction, N, segments=S, settings=settings)
+    o = periodic_orbit(sys_, guess, k, value, direction, N, segments=S, settings=settings)
+    # a slowly converging record can make estimate_period count a cycle several
+    # times over: keep the smallest divisor d of N whose shooting points repeat
+    if S == N:
+        span = np.maximum(o.amplitude, 1e-300)
+        for d in range(1, N):
+            if N % d == 0 and np.all(np.abs(o.points[d:] - o.points[:-d]) <= 1e-6 * span):
+                return periodic_orbit(sys_, o.points[:d], k, value, direction, d, settings=settings)
+    return o
 
 
 def orbit_trajectory(system, orbit: PeriodicOrbit, n_out: int = 2000, p=None) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,786 @@
+"""Numerical continuation of equilibria and periodic orbits in one parameter, with
+the detection, exact location and classification of their bifurcations.
+
+Method (Keller's pseudo-arclength continuation; Kuznetsov, *Elements of Applied
+Bifurcation Theory*, ch. 10; the approach of AUTO-07p and MatCont). Unknowns w = (u,
+lambda), scaled per coordinate so that the displacement, velocity and parameter
+scales of a model do not bias the arclength. A point is predicted along the unit
+tangent t (null vector of the Jacobian [R_u, R_lambda]) and corrected by Newton's
+method on R(u, lambda) = 0 plus t . (w - w_pred) = 0; the step adapts to the number
+of Newton iterations.
+
+- Equilibria: R = f(u; lambda), R_u the analytical Jacobian. Test functions: the
+  Hopf bialternate product prod_(i<j) (l_i + l_j) of the eigenvalues, and det f_u
+  (fold, "LP").
+- Periodic orbits: R = the multiple-shooting equations of
+  :mod:`brakelib.dynamics.orbits` (Poincare section, one segment per crossing),
+  R_lambda by central differences. Test functions on the nontrivial multipliers m_i
+  (eigenvalues of the linearised return map): prod (m_i - 1) (fold of cycles,
+  "LPC"), prod (m_i + 1) (period doubling, "PD"), prod_(i<j) (m_i m_j - 1)
+  (Neimark-Sacker, "NS"; kept only where the critical pair is complex).
+
+A sign change between two points is located by the Illinois variant of regula falsi
+on the arclength, each trial point corrected on the branch, until the parameter is
+bracketed to ``locate_tol`` (default 1e-8 in the parameter's units); the bracket
+width is reported as the point's accuracy. At a Hopf point the first Lyapunov
+coefficient l1 (Kuznetsov eq. 3.20, with the multilinear forms B and C of f by
+central differences of the analytical Jacobian) tells supercritical (l1 < 0) from
+subcritical (l1 > 0); branch switching starts the cycle from the normal form's
+radius. At a period doubling the branch switches onto the doubled orbit along the
+critical eigenvector; :func:`period_doubling_cascade` repeats this and gives the
+Feigenbaum ratios delta_k = (p_k - p_(k-1)) / (p_(k+1) - p_k) (-> 4.6692...).
+
+The parameter is any :class:`brakelib.Params` field, ``"damping"`` (both modal
+dampings scaled, :meth:`Params.with_damping`), ``"p"`` (brake pressure,
+:meth:`Params.at_pressure`, eq. 29), or an index into a :class:`System`'s parameter
+vector.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from brakelib.dynamics.orbits import OrbitSettings, PeriodicOrbit, _Shooting, orbit_from_simulation, \
+    periodic_orbit
+from brakelib.dynamics.system import System, as_system
+
+__all__ = ["Family", "family", "ContinuationSettings", "BranchPoint", "Branch", "SpecialPoint",
+           "continue_equilibria", "continue_orbits", "hopf_orbit", "first_lyapunov_coefficient",
+           "period_doubling_cascade", "feigenbaum_ratios", "FEIGENBAUM_DELTA", "two_parameter_curve",
+           "TwoParameterCurve"]
+
+FEIGENBAUM_DELTA = 4.669201609102990
+
+
+# ---------------------------------------------------------------------------- families
+@dataclass(frozen=True)
+class Family:
+    """A one-parameter family of systems: ``system`` (rhs/jac and defaults, at the
+    base value), ``p_at(value)`` the parameter vector at ``value``, ``name``."""
+
+    system: System
+    p_at: Callable[[float], np.ndarray]
+    name: str
+    base_value: float
+
+    def at(self, value: float) -> System:
+        """The family member at ``value`` (same rhs/jac, new parameter vector)."""
+        from dataclasses import replace
+
+        return replace(self.system, p=self.p_at(value), label=f"{self.system.label}, {self.name}={value:.8g}")
+
+
+def family(base, param) -> Family:
+    """The family of ``base`` over ``param``.
+
+    ``base`` a :class:`brakelib.Params` and ``param`` a field name, ``"theta_deg"``,
+    ``"damping"`` (scale of both dampings, base value 1) or ``"p"`` (psi); or ``base``
+    a :class:`System` and ``param`` an index into its parameter vector.
+    """
+    if isinstance(base, System) or not hasattr(base, "replace"):
+        sys_ = as_system(base)
+        if isinstance(param, bool) or not isinstance(param, (int, np.integer)) or not 0 <= param < sys_.p.size:
+            raise ValueError(f"param={param!r}: for a System it must be an index 0..{sys_.p.size - 1}")
+        i = int(param)
+
+        def p_at(v, _p=sys_.p.copy(), _i=i):
+            q = _p.copy()
+            q[_i] = v
+            return q
+
+        return Family(system=sys_, p_at=p_at, name=f"p[{i}]", base_value=float(sys_.p[i]))
+    from brakelib.dynamics.bifurcation import param_setter
+    from brakelib.model.params import FIELDS
+
+    name = str(param)
+    if name not in FIELDS and name not in ("damping", "theta_deg", "theta_A_deg"):
+        raise ValueError(f"param={name!r}: must be a Params field, theta_deg, theta_A_deg, damping or p")
+    setter = param_setter(name)
+    base_value = {"damping": 1.0, "theta_deg": getattr(base, "theta_deg", None),
+                  "theta_A_deg": getattr(base, "theta_A_deg", None)}.get(name, None)
+    if base_value is None:
+        base_value = float(getattr(base, name))
+    from brakelib.model.equations import pack
+
+    return Family(system=base.as_system(), p_at=lambda v: pack(setter(base, float(v))), name=name,
+                  base_value=float(base_value))
+
+
+# ---------------------------------------------------------------------------- records
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """Step control and location tolerances (parameter units for ``ds``, scaled
+    arclength otherwise). ``ds``: first step as a fraction of the parameter range;
+    ``ds_min``/``ds_max`` likewise; ``max_points`` per branch; ``tol`` Newton tolerance
+    on the scaled residual; ``locate_tol`` bracket width in the parameter at which a
+    special point counts as located; ``orbit``: :class:`OrbitSettings`."""
+
+    ds: float = 0.01
+    ds_min: float = 1e-6
+    ds_max: float = 0.04
+    max_points: int = 400
+    max_newton: int = 8
+    tol: float = 1e-9
+    locate_tol: float = 1e-8
+    fd_step: float = 1e-6
+    orbit: OrbitSettings = field(default_factory=OrbitSettings)
+
+    def __post_init__(self):
+        for k in ("ds", "ds_min", "ds_max", "tol", "locate_tol", "fd_step"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{k}={v!r}: must be > 0")
+        if not self.ds_min <= self.ds <= self.ds_max:
+            raise ValueError(f"ds={self.ds!r}: must lie in [ds_min, ds_max] = [{self.ds_min}, {self.ds_max}]")
+        if int(self.max_points) < 2:
+            raise ValueError(f"max_points={self.max_points!r}: must be >= 2")
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One converged point: ``value`` of the parameter, ``state`` (equilibrium) or
+    ``orbit`` (periodic), ``period`` (NaN for equilibria), ``amplitude`` (peak-to-peak
+    of each coordinate; 0 for equilibria), ``eigenvalues`` (equilibrium) or
+    ``multipliers``, ``stable``."""
+
+    value: float
+    state: np.ndarray
+    period: float
+    amplitude: np.ndarray
+    multipliers: np.ndarray
+    stable: bool
+    orbit: PeriodicOrbit | None = field(default=None, repr=False)
+
+    def as_dict(self) -> dict:
+        return {"value": self.value, "period": None if not math.isfinite(self.period) else self.period,
+                "amplitude": [float(a) for a in self.amplitude],
+                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers], "stable": self.stable}
+
+
+@dataclass(frozen=True)
+class SpecialPoint:
+    """A located bifurcation: ``type`` "HB", "LP", "LPC", "PD" or "NS", parameter
+    ``value`` with ``accuracy`` (final bracket width), ``branch`` index, ``period``
+    (time; for HB 2 pi / omega), ``crossings`` (periodic), ``state`` (equilibrium, or
+    the orbit's first section point), ``lyapunov_coefficient`` (HB only),
+    ``omega`` (HB), ``orbit`` and ``eigenvector`` (critical, for branch switching)."""
+
+    type: str
+    value: float
+    accuracy: float
+    branch: int
+    period: float
+    crossings: int = 0
+    state: np.ndarray | None = field(default=None, repr=False)
+    lyapunov_coefficient: float | None = None
+    omega: float | None = None
+    orbit: PeriodicOrbit | None = field(default=None, repr=False)
+    eigenvector: np.ndarray | None = field(default=None, repr=False)
+    tangent: np.ndarray | None = field(default=None, repr=False)
+
+    def as_dict(self) -> dict:
+        d = {"type": self.type, "value": self.value, "accuracy": self.accuracy, "branch": self.branch,
+             "period": self.period if math.isfinite(self.period) else None}
+        if self.type == "HB":
+            d["lyapunov_coefficient"] = self.lyapunov_coefficient
+            d["criticality"] = None if self.lyapunov_coefficient is None else (
+                "supercritical" if self.lyapunov_coefficient < 0 else "subcritical")
+        if self.crossings:
+            d["crossings"] = self.crossings
+        return d
+
+
+@dataclass
+class Branch:
+    """A continued branch: ``kind`` "equilibrium" or "periodic", ``points`` in
+    arclength order, ``special`` points on it, ``stop`` why it ended, and for
+    periodic branches the section and crossings."""
+
+    kind: str
+    param: str
+    points: list[BranchPoint]
+    special: list[SpecialPoint]
+    stop: str
+    crossings: int = 0
+    plane: str | None = None
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.array([p.value for p in self.points])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points])
+
+    def as_dict(self) -> dict:
+        return {"kind": self.kind, "crossings": self.crossings or None, "stop": self.stop,
+                "points": [p.as_dict() for p in self.points]}
+
+
+# ---------------------------------------------------------------------------- problems
+class _EquilibriumProblem:
+    def __init__(self, fam: Family):
+        self.fam = fam
+        self.n = fam.system.n
+
+    def evaluate(self, u, lam, need_jac=True):
+        p = self.fam.p_at(lam)
+        sys_ = self.fam.system
+        R = np.empty(self.n)
+        sys_.rhs(u, p, R)
+        J = np.empty((self.n, self.n))
+        sys_.jac(u, p, J)
+        h = self.fl * max(abs(lam), 1.0)
+        Rp, Rm = np.empty(self.n), np.empty(self.n)
+        sys_.rhs(u, self.fam.p_at(lam + h), Rp)
+        sys_.rhs(u, self.fam.p_at(lam - h), Rm)
+        return R, J, (Rp - Rm) / (2 * h), J
+
+    def point(self, u, lam, info) -> BranchPoint:
+        ev = np.linalg.eigvals(info)
+        ev = ev[np.argsort(-ev.real)]
+        return BranchPoint(value=float(lam), state=u.copy(), period=math.nan, amplitude=np.zeros(self.n),
+                           multipliers=ev, stable=bool(np.all(ev.real < 0)))
+
+    def tests(self, bp: BranchPoint) -> dict[str, float]:
+        ev = bp.multipliers
+        n = ev.size
+        hb = 1.0 + 0j
+        for i in range(n):
+            for j in range(i + 1, n):
+                hb *= ev[i] + ev[j]
+        return {"HB": float(hb.real), "LP": float(np.prod(ev).real)}
+
+
+class _OrbitProblem:
+    def __init__(self, fam: Family, sh: _Shooting, fd_step: float, atol_ref):
+        self.fam = fam
+        self.sh = sh
+        self.fl = fd_step
+        self.atol_ref = atol_ref
+
+    def evaluate(self, u, lam, need_jac=True):
+        p = self.fam.p_at(lam)
+        segs = self.sh.flows(u, p, monodromy=True, atol_ref=self.atol_ref)
+        R = self.sh.residual(u, p, segs)
+        A = self.sh.jacobian(segs)
+        h = self.fl * max(abs(lam), 1.0)
+        Rp = self.sh.residual(u, self.fam.p_at(lam + h), atol_ref=self.atol_ref)
+        Rm = self.sh.residual(u, self.fam.p_at(lam - h), atol_ref=self.atol_ref)
+        return R, A, (Rp - Rm) / (2 * h), (u, p, segs, R)
+
+    def point(self, u, lam, info) -> BranchPoint:
+        _, p, segs, R = info
+        o = self.sh.orbit(u, p, segs, float(np.max(np.abs(R))), (), 0)
+        return BranchPoint(value=float(lam), state=o.points[0].copy(), period=o.period, amplitude=o.amplitude,
+                           multipliers=o.multipliers, stable=o.stable, orbit=o)
+
+    def rescale(self, bp: BranchPoint, su: np.ndarray) -> np.ndarray:
+        return np.maximum(su, self.sh.scale(bp.orbit.extremes))
+
+    def tests(self, bp: BranchPoint) -> dict[str, float]:
+        m = bp.multipliers
+        ns = 1.0 + 0j
+        for i in range(m.size):
+            for j in range(i + 1, m.size):
+                ns *= m[i] * m[j] - 1.0
+        return {"LPC": float(np.prod(m - 1.0).real), "PD": float(np.prod(m + 1.0).real), "NS": float(ns.real)}
+
+
+# ---------------------------------------------------------------------------- the engine
+class _Engine:
+    def __init__(self, problem, su: np.ndarray, sl: float, settings: ContinuationSettings, lam_range):
+        self.pb = problem
+        self.su = su
+        self.sl = sl
+        self.st = settings
+        self.lo, self.hi = min(lam_range), max(lam_range)
+
+    def wvec(self, u, lam):
+        return np.concatenate([u / self.su, [lam / self.sl]])
+
+    def unw(self, w):
+        return w[:-1] * self.su, w[-1] * self.sl
+
+    def scaled_jac(self, J, Jl):
+        # rows scaled by su too (residuals are in state units), columns by su / sl
+        return np.hstack([J * self.su[None, :], (Jl * self.sl)[:, None]]) / self.su[:, None]
+
+    def convert(self, w, t, su_new):
+        """Re-express (w, t) in a new state scale (periodic orbits grow along a branch)."""
+        r = self.su / su_new
+        w = w.copy()
+        t = t.copy()
+        w[:-1] *= r
+        t[:-1] *= r
+        self.su = su_new
+        return w, t / np.linalg.norm(t)
+
+    def tangent(self, Js, prev=None):
+        _, _, Vt = np.linalg.svd(Js)
+        t = Vt[-1]
+        if prev is not None and t @ prev < 0:
+            t = -t
+        return t / np.linalg.norm(t)
+
+    def correct(self, w_pred, t, w_ref=None, sigma=0.0):
+        """Newton on R = 0 and t . (w - w_ref) = sigma (w_ref defaults to w_pred)."""
+        w = w_pred.copy()
+        w_ref = w_pred if w_ref is None else w_ref
+        for it in range(self.st.max_newton):
+            u, lam = self.unw(w)
+            try:
+                R, J, Jl, info = self.pb.evaluate(u, lam)
+            except RuntimeError:
+                return None
+            Js = self.scaled_jac(J, Jl)
+            Rs = R / self.su
+            g = t @ (w - w_ref) - sigma
+            res = float(np.max(np.abs(Rs)))
+            if not np.isfinite(res):
+                return None
+            if res < self.st.tol and abs(g) < self.st.tol:
+                return w, Js, info, it
+            Aug = np.vstack([Js, t])
+            try:
+                dw = np.linalg.solve(Aug, -np.concatenate([Rs, [g]]))
+            except np.linalg.LinAlgError:
+                return None
+            step = float(np.max(np.abs(dw)))
+            if step > 0.5:
+                dw *= 0.5 / step
+            w = w + dw
+        return None
+
+    def run(self, w0, t0, kind, index, max_points=None, stop_test=None):
+        st = self.st
+        ds = st.ds
+        first = self.correct(w0, t0)
+        if first is None:
+            raise RuntimeError(f"continuation: the start point did not converge ({self.pb.__class__.__name__})")
+        w, Js, info, _ = first
+        t = self.tangent(Js, t0)
+        u, lam = self.unw(w)
+        pts = [self.pb.point(u, lam, info)]
+        ws, ts = [w], [t]
+        special: list[SpecialPoint] = []
+        stop = "max_points"
+        mp = max_points or st.max_points
+        while len(pts) < mp:
+            out = None
+            while out is None:
+                out = self.correct(w + ds * t, t)
+                if out is None:
+                    ds *= 0.5
+                    if ds < st.ds_min:
+                        break
+            if out is None:
+                stop = "no convergence"
+                break
+            w_new, Js_new, info_new, its = out
+            t_new = self.tangent(Js_new, t)
+            u_new, lam_new = self.unw(w_new)
+            bp = self.pb.point(u_new, lam_new, info_new)
+            # test functions between the last point and this one
+            ta, tb = self.pb.tests(pts[-1]), self.pb.tests(bp)
+            for name in ta:
+                if np.sign(ta[name]) != np.sign(tb[name]) and ta[name] != 0.0:
+                    sp = self.locate(name, ws[-1], ts[-1], w_new, kind, index)
+                    if sp is not None:
+                        special.append(sp)
+            pts.append(bp)
+            if hasattr(self.pb, "rescale"):
+                su_new = self.pb.rescale(bp, self.su)
+                if np.any(su_new > 1.5 * self.su):
+                    w_new, t_new = self.convert(w_new, t_new, su_new)
+            ws.append(w_new)
+            ts.append(t_new)
+            w, t = w_new, t_new
+            if not self.lo <= lam_new <= self.hi:
+                stop = "end of range"
+                break
+            if stop_test is not None and stop_test(bp):
+                stop = "stop test"
+                break
+            ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 4 else max(ds * 0.5, st.ds_min)
+        return pts, special, stop, ws, ts
+
+    def locate(self, name, wa, ta, wb, kind, index):
+        """Illinois regula falsi on the arclength between wa and wb (module doc)."""
+        sb = float(ta @ (wb - wa))
+        if sb <= 0:
+            return None
+
+        def at(sig):
+            out = self.correct(wa + sig * ta, ta, w_ref=wa, sigma=sig)
+            if out is None:
+                return None
+            w, Js, info, _ = out
+            u, lam = self.unw(w)
+            bp = self.pb.point(u, lam, info)
+            return self.pb.tests(bp)[name], bp, w, Js
+
+        A = at(0.0)
+        B = at(sb)
+        if A is None or B is None:
+            return None
+        sa, fa, fb = 0.0, A[0], B[0]
+        side = 0
+        best = A
+        for _ in range(60):
+            if abs(A[1].value - B[1].value) < self.st.locate_tol or abs(sb - sa) < 1e-14:
+                break
+            sm = (sa * fb - sb * fa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
+            if not sa < sm < sb:
+                sm = 0.5 * (sa + sb)
+            M = at(sm)
+            if M is None:
+                return None
+            if np.sign(M[0]) == np.sign(fa):
+                sa, fa, A = sm, M[0], M
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+            else:
+                sb, fb, B = sm, M[0], M
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+        best = A if abs(A[0]) < abs(B[0]) else B
+        acc = abs(A[1].value - B[1].value)
+        bp, w, Js = best[1], best[2], best[3]
+        return self.classify(name, bp, w, Js, acc, index)
+
+    def classify(self, name, bp, w, Js, acc, index):
+        t = self.tangent(Js)
+        if name in ("HB", "LP"):
+            ev = bp.multipliers
+            if name == "HB":
+                k = int(np.argmin(np.abs(ev.real) + 1e-300 * 0))
+                crit = ev[np.argsort(np.abs(ev.real))[:2]]
+                if np.all(np.abs(crit.imag) < 1e-12 * max(1.0, np.abs(ev).max())):
+                    return None  # neutral saddle, not a Hopf point
+                omega = float(np.max(np.abs(crit.imag)))
+                l1 = first_lyapunov_coefficient(self.pb.fam.at(bp.value), bp.state)
+                return SpecialPoint("HB", bp.value, acc, index, 2 * math.pi / omega, 0, bp.state.copy(), l1,
+                                    omega, tangent=t)
+            return SpecialPoint("LP", bp.value, acc, index, math.nan, 0, bp.state.copy(), tangent=t)
+        m = bp.multipliers
+        o = bp.orbit
+        if name == "NS":
+            k = int(np.argmin(np.abs(np.abs(m) - 1.0)))
+            if abs(m[k].imag) < 1e-8 or abs(abs(m[k]) - 1.0) > 1e-3:
+                return None  # neutral saddle of the map
+        target = {"LPC": 1.0, "PD": -1.0}.get(name)
+        vec = None
+        if target is not None:
+            evals, evecs = np.linalg.eig(o.return_map)
+            k = int(np.argmin(np.abs(evals - target)))
+            vec = np.real(evecs[:, k])
+        return SpecialPoint(name, bp.value, acc, index, o.period, o.crossings, o.points[0].copy(), orbit=o,
+                            eigenvector=vec, tangent=t)
+
+
+# ---------------------------------------------------------------------------- equilibria
+def _state_scale(x: np.ndarray, floor: float) -> np.ndarray:
+    s = np.abs(np.asarray(x, dtype=float))
+    return np.maximum(s, floor)
+
+
+def continue_equilibria(base, param, lam_range, *, x0=None, settings: ContinuationSettings | None = None,
+                        direction: int = 1) -> Branch:
+    """Continue an equilibrium of ``base`` in ``param`` over ``lam_range`` = (A, B).
+
+    Starts at A from ``x0`` (default the system's known equilibrium) and goes
+    towards B. Returns a :class:`Branch` with its Hopf ("HB", with the first Lyapunov
+    coefficient) and fold ("LP") points located. Eigenvalues in 1/time unit.
+    """
+    st = settings or ContinuationSettings()
+    fam = family(base, param)
+    A, B = (float(v) for v in lam_range)
+    if not (math.isfinite(A) and math.isfinite(B)) or A == B:
+        raise ValueError(f"range={lam_range!r}: two different finite values")
+    sys_a = fam.at(A)
+    x = np.array(x0 if x0 is not None else (sys_a.equilibrium if sys_a.equilibrium is not None else sys_a.y0),
+                 dtype=float)
+    if x0 is None and hasattr(base, "replace"):
+        from brakelib.dynamics.bifurcation import param_setter
+        from brakelib.model.equations import equilibrium
+
+        x = equilibrium(param_setter(param)(base, A)).y.copy()
+    pb = _EquilibriumProblem(fam)
+    pb.fl = st.fd_step
+    scale = max(float(np.max(np.abs(x))), 1e-300) if np.any(x) else 1.0
+    su = _state_scale(x, 1e-3 * scale)
+    sl = abs(B - A)
+    eng = _Engine(pb, su, sl, ContinuationSettings(**{**st.__dict__}), (A, B))
+    d = 1.0 if B > A else -1.0
+    w0 = eng.wvec(x, A)
+    t0 = np.zeros(w0.size)
+    t0[-1] = d
+    pts, special, stop, _, _ = eng.run(w0, t0, "equilibrium", 0)
+    return Branch("equilibrium", fam.name, pts, special, stop)
+
+
+def first_lyapunov_coefficient(system, x, h: float | None = None) -> float:
+    """First Lyapunov coefficient l1 of the Hopf point of ``system`` at the
+    equilibrium ``x`` (Kuznetsov 2004, eq. 3.20): l1 < 0 supercritical (a stable
+    cycle is born), l1 > 0 subcritical. Normalisation <q, q> = 1, <p, q> = 1, so
+    l1 is in the units of 1 / (time x state^2) of that eigenvector; its sign is
+    invariant. B and C by central differences of the analytical Jacobian with step
+    ``h`` (default 1e-4 of the state scale)."""
+    sys_ = as_system(system)
+    n = sys_.n
+    x = np.asarray(x, dtype=float)
+    p = sys_.p
+
+    def J(y):
+        M = np.empty((n, n))
+        sys_.jac(np.ascontiguousarray(y, dtype=float), p, M)
+        return M
+
+    A = J(x)
+    ev, V = np.linalg.eig(A)
+    k = int(np.argmin(np.abs(ev.real) - 1e-300 + np.where(ev.imag > 0, 0.0, np.inf)))
+    omega = ev[k].imag
+    if not omega > 0:
+        raise ValueError("no complex pair of eigenvalues at this point: not a Hopf point")
+    q = V[:, k] / np.linalg.norm(V[:, k])
+    evT, W = np.linalg.eig(A.T)
+    j = int(np.argmin(np.abs(evT - np.conj(ev[k]))))
+    pv = W[:, j]
+    pv = pv / np.conj(np.vdot(pv, q))
+    if h is None:
+        scale = sys_.limit / 1e6 if math.isfinite(sys_.limit) else max(1.0, float(np.max(np.abs(x))))
+        h = 1e-4 * scale
+
+    def dJ(v):  # directional derivative of J along real v
+        return (J(x + h * v) - J(x - h * v)) / (2 * h)
+
+    def d2J(v, w):  # mixed second derivative of J along real v, w
+        return (J(x + h * v + h * w) - J(x + h * v - h * w) - J(x - h * v + h * w) + J(x - h * v - h * w)) / (4 * h * h)
+
+    def B(a, b):
+        return (dJ(b.real) + 1j * dJ(b.imag)) @ a
+
+    def C(a, b, c):
+        M = (d2J(b.real, c.real) - d2J(b.imag, c.imag)) + 1j * (d2J(b.real, c.imag) + d2J(b.imag, c.real))
+        return M @ a
+
+    qb = np.conj(q)
+    t1 = np.vdot(pv, C(q, q, qb))
+    t2 = np.vdot(pv, B(q, np.linalg.solve(A, B(q, qb))))
+    t3 = np.vdot(pv, B(qb, np.linalg.solve(2j * omega * np.eye(n) - A, B(q, q))))
+    return float((t1 - 2 * t2 + t3).real / (2 * omega))
+
+
+# ---------------------------------------------------------------------------- periodic orbits
+def _orbit_problem(fam, orbit: PeriodicOrbit, st: ContinuationSettings, S=None):
+    sh = _Shooting(fam.system, orbit.index, orbit.value, orbit.direction, orbit.crossings,
+                   orbit.points.shape[0] if S is None else S, st.orbit)
+    return _OrbitProblem(fam, sh, st.fd_step, orbit.points[0]), sh
+
+
+def _orbit_engine(fam, orbit, st, lam_range, S=None):
+    pb, sh = _orbit_problem(fam, orbit, st, S)
+    su = sh.scale(orbit.extremes)
+    lo, hi = min(lam_range), max(lam_range)
+    return _Engine(pb, su, hi - lo, st, (lo, hi)), sh
+
+
+def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
+                    settings: ContinuationSettings | None = None, max_points: int | None = None,
+                    _tangent=None, _index: int = 0) -> Branch:
+    """Continue the periodic ``orbit`` (computed at ``param`` = ``value``) within
+    ``lam_range``, towards increasing (``direction`` +1) or decreasing parameter.
+    Locates folds of cycles (LPC), period doublings (PD) and Neimark-Sacker points
+    (NS) to ``settings.locate_tol`` in the parameter."""
+    st = settings or ContinuationSettings()
+    fam = family(base, param)
+    eng, sh = _orbit_engine(fam, orbit, st, lam_range)
+    u0 = orbit.points[:, sh.keep].ravel()
+    w0 = eng.wvec(u0, float(value))
+    if _tangent is None:
+        t0 = np.zeros(w0.size)
+        t0[-1] = 1.0 if direction > 0 else -1.0
+    else:
+        t0 = _tangent
+    pts, special, stop, _, _ = eng.run(w0, t0, "periodic", _index, max_points=max_points)
+    name = orbit.plane
+    return Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=name)
+
+
+def hopf_orbit(base, param, hb: SpecialPoint, plane, *, settings: ContinuationSettings | None = None,
+               rel_amplitude: float = 0.02, lam_range=None) -> tuple[PeriodicOrbit, float]:
+    """Branch switching at a Hopf point: the small cycle near ``hb`` from the normal
+    form (radius sqrt(-mu / (omega l1)) along the critical eigenvector, on the side
+    where it exists), converged by Newton on the section ``plane`` through the
+    equilibrium. Returns (orbit, parameter value)."""
+    st = settings or ContinuationSettings()
+    fam = family(base, param)
+    k, _ = fam.system.plane_index(plane)
+    x = hb.state
+    if hb.lyapunov_coefficient is None or hb.lyapunov_coefficient == 0:
+        raise ValueError("the Hopf point has no first Lyapunov coefficient: degenerate")
+    span = (abs(lam_range[1] - lam_range[0]) if lam_range is not None else max(abs(hb.value), 1.0))
+    last = None
+    for frac in (1e-3, 3e-4, 1e-4, 3e-3, 1e-2):
+        dl = frac * span
+        for sgn in (1.0, -1.0):
+            lam = hb.value + sgn * dl
+            sys_l = fam.at(lam)
+            n = sys_l.n
+            Jm = np.empty((n, n))
+            sys_l.jac(x, sys_l.p, Jm)
+            ev, V = np.linalg.eig(Jm)
+            i = int(np.argmin(np.abs(ev.real) + np.where(ev.imag > 0, 0.0, np.inf)))
+            mu, om = ev[i].real, ev[i].imag
+            if mu / hb.lyapunov_coefficient >= 0:
+                continue  # no cycle on this side
+            q = V[:, i] / np.linalg.norm(V[:, i])
+            r = math.sqrt(-mu / (om * hb.lyapunov_coefficient))
+            phi = -math.pi / 2 - np.angle(q[k])
+            guess = x + 2 * r * np.real(q * np.exp(1j * phi))
+            try:
+                o = periodic_orbit(sys_l, guess, k, float(x[k]), 1, 1, settings=st.orbit)
+            except RuntimeError as e:
+                last = e
+                continue
+            if np.max(o.amplitude) > 1e-6 * max(np.max(np.abs(x)), 1e-300):
+                return o, lam
+    raise RuntimeError(f"hopf_orbit: no cycle converged next to the Hopf point at {hb.value:.8g} ({last})")
+
+
+def _switch_pd(fam, sp: SpecialPoint, st: ContinuationSettings, lam_range, eps=(0.03, 0.1, 0.01, 0.3)):
+    """Branch switching at a period doubling: points [x_i + e v_i, x_i - e v_i] on
+    the doubled orbit's 2S segments, corrected orthogonally to the switching
+    direction. Returns (orbit, value, tangent) on the doubled branch."""
+    o = sp.orbit
+    fam_sys = fam.at(sp.value)
+    sh1 = _Shooting(fam.system, o.index, o.value, o.direction, o.crossings, o.points.shape[0], st.orbit)
+    segs = sh1.flows(o.points[:, sh1.keep].ravel(), fam_sys.p, monodromy=True, atol_ref=o.points[0])
+    from brakelib.dynamics.orbits import reduced_map
+
+    v = [sp.eigenvector]
+    for s_ in segs[:-1]:
+        v.append(reduced_map(s_, o.index) @ v[-1])
+    V = np.array(v)
+    S = o.points.shape[0]
+    dbl = PeriodicOrbit(points=np.vstack([o.points, o.points]), index=o.index, plane=o.plane, value=o.value,
+                        direction=o.direction, crossings=2 * o.crossings, period=2 * o.period,
+                        segment_times=np.concatenate([o.segment_times] * 2), multipliers=o.multipliers ** 2,
+                        floquet=o.floquet, monodromy=o.monodromy, extremes=o.extremes)
+    eng, sh2 = _orbit_engine(fam, dbl, st, lam_range, S=2 * S)
+    u_star = dbl.points[:, sh2.keep].ravel()
+    dv = np.concatenate([V, -V]).ravel()
+    w_star = eng.wvec(u_star, sp.value)
+    dvs = np.concatenate([dv / eng.su, [0.0]])
+    dvs /= np.linalg.norm(dvs)
+    for e in eps:
+        out = eng.correct(w_star + e * dvs, dvs)
+        if out is None:
+            continue
+        w, Js, info, _ = out
+        u, lam = eng.unw(w)
+        X = sh2.full(u)
+        sep = np.max(np.abs(X[:S] - X[S:])[:, sh2.keep] / eng.su[:3 if False else len(sh2.keep)][None, :])
+        if sep < 1e-4:
+            continue  # fell back onto the single orbit
+        t = eng.tangent(Js)
+        # orient away from the period-doubling point
+        if t @ (w - w_star) < 0:
+            t = -t
+        bp = eng.pb.point(u, lam, info)
+        return bp.orbit, float(lam), t
+    raise RuntimeError(f"period-doubling branch switching failed at {sp.value:.8g}")
+
+
+def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, max_doublings: int = 6,
+                            settings: ContinuationSettings | None = None, max_points: int = 120,
+                            max_crossings: int = 128):
+    """Follow ``orbit`` towards increasing ``param`` to its first period doubling,
+    switch onto the doubled orbit, and repeat as far as the Newton iterations
+    converge (at most ``max_doublings``, ``max_crossings``). Returns (branches,
+    list of PD points in order)."""
+    st = settings or ContinuationSettings()
+    fam = family(base, param)
+    branches, pds = [], []
+    cur, lam0, tang = orbit, float(value), None
+    for k in range(max_doublings + 1):
+        br = continue_orbits(base, param, lam_range, cur, lam0, settings=st, max_points=max_points,
+                             _tangent=tang, _index=k, direction=1)
+        branches.append(br)
+        pd = [s for s in br.special if s.type == "PD" and (not pds or s.value > pds[-1].value + 1e-9)]
+        if not pd or cur.crossings * 2 > max_crossings or k == max_doublings:
+            break
+        pds.append(pd[0])
+        try:
+            cur, lam0, tang = _switch_pd(fam, pd[0], st, lam_range)
+        except RuntimeError:
+            break
+        # a shorter step for each doubling: the cascade compresses by ~4.67
+        st = ContinuationSettings(**{**st.__dict__, "ds": max(st.ds / 3, st.ds_min),
+                                     "ds_max": max(st.ds_max / 3, st.ds_min)})
+    return branches, pds
+
+
+def feigenbaum_ratios(values) -> list[float]:
+    """delta_k = (p_k - p_(k-1)) / (p_(k+1) - p_k) of successive period doublings."""
+    v = np.asarray(values, dtype=float)
+    return [float((v[i] - v[i - 1]) / (v[i + 1] - v[i])) for i in range(1, v.size - 1)]
+
+
+# ---------------------------------------------------------------------------- two parameters
+@dataclass(frozen=True)
+class TwoParameterCurve:
+    """A curve of codimension-one points in (``outer`` = ``outer_values``, ``param``
+    = ``values``): the ``type`` ("HB" or "PD") located at each outer value, NaN where
+    none was found in the range."""
+
+    type: str
+    outer: str
+    param: str
+    outer_values: np.ndarray
+    values: np.ndarray
+    accuracy: np.ndarray
+
+
+def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, kind: str = "HB", *,
+                        plane="v_a", settings: ContinuationSettings | None = None) -> TwoParameterCurve:
+    """The Hopf curve (``kind`` "HB") or the first period-doubling curve ("PD") of
+    ``base`` in the plane (``outer``, ``param``): for each outer value (e.g. theta or
+    p, set through :func:`brakelib.dynamics.bifurcation.param_setter`), the first
+    such point of ``param`` in ``lam_range``, each located to ``locate_tol``. The
+    PD curve follows the cycle born at the Hopf point."""
+    from brakelib.dynamics.bifurcation import param_setter
+
+    if kind not in ("HB", "PD"):
+        raise ValueError(f"kind={kind!r}: must be 'HB' or 'PD'")
+    st = settings or ContinuationSettings()
+    setter = param_setter(outer)
+    out_v = np.asarray(outer_values, dtype=float)
+    vals, accs = np.full(out_v.size, np.nan), np.full(out_v.size, np.nan)
+    for i, ov in enumerate(out_v):
+        b = setter(base, float(ov))
+        try:
+            eq = continue_equilibria(b, param, lam_range, settings=st)
+        except (RuntimeError, ValueError):
+            continue
+        hbs = [s for s in eq.special if s.type == "HB"]
+        if not hbs:
+            continue
+        if kind == "HB":
+            vals[i], accs[i] = hbs[0].value, hbs[0].accuracy
+            continue
+        try:
+            o, lam = hopf_orbit(b, param, hbs[0], plane, settings=st, lam_range=lam_range)
+            br = continue_orbits(b, param, lam_range, o, lam, settings=st, direction=1 if lam > hbs[0].value else -1)
+        except (RuntimeError, ValueError):
+            continue
+        pds = [s for s in br.special if s.type == "PD"]
+        if pds:
+            vals[i], accs[i] = pds[0].value, pds[0].accuracy
+    return TwoParameterCurve(kind, outer, param, out_v, vals, accs)
