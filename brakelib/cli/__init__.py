@@ -133,7 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     core.register(sub)
-    for modname in ("dynamics", "suppress"):
+    for modname in ("dynamics", "suppress", "continuation"):
         try:
             mod = __import__(f"brakelib.cli.{modname}", fromlist=["register"])
         except ModuleNotFoundError as e:

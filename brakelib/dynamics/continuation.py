@@ -49,7 +49,7 @@ from brakelib.dynamics.system import System, as_system
 
 __all__ = ["Family", "family", "ContinuationSettings", "BranchPoint", "Branch", "SpecialPoint",
            "continue_equilibria", "continue_orbits", "hopf_orbit", "first_lyapunov_coefficient",
-           "period_doubling_cascade", "feigenbaum_ratios", "FEIGENBAUM_DELTA", "two_parameter_curve",
+           "period_doubling_cascade", "feigenbaum_ratios", "analyse", "ContinuationResult", "FEIGENBAUM_DELTA", "two_parameter_curve",
            "TwoParameterCurve"]
 
 FEIGENBAUM_DELTA = 4.669201609102990
@@ -122,7 +122,7 @@ class ContinuationSettings:
     ds_min: float = 1e-6
     ds_max: float = 0.04
     max_points: int = 400
-    max_newton: int = 8
+    max_newton: int = 12
     tol: float = 1e-9
     locate_tol: float = 1e-8
     fd_step: float = 1e-6
@@ -389,7 +389,9 @@ class _Engine:
             for name in ta:
                 if np.sign(ta[name]) != np.sign(tb[name]) and ta[name] != 0.0:
                     sp = self.locate(name, ws[-1], ts[-1], w_new, kind, index)
-                    if sp is not None:
+                    dup = sp is not None and any(o.type == sp.type and abs(o.value - sp.value) <= max(
+                        10 * self.st.locate_tol, 2 * o.accuracy) for o in special)
+                    if sp is not None and not dup:
                         special.append(sp)
             pts.append(bp)
             if hasattr(self.pb, "rescale"):
@@ -402,10 +404,14 @@ class _Engine:
             if not self.lo <= lam_new <= self.hi:
                 stop = "end of range"
                 break
-            if stop_test is not None and stop_test(bp):
+            if len(pts) > 40 and abs(pts[-1].value - pts[-40].value) < 1e-5 * (self.hi - self.lo) and \
+                    float(np.linalg.norm(ws[-1] - ws[-40])) < 1e-3:
+                stop = "stalled"
+                break
+            if stop_test is not None and stop_test(bp, special):
                 stop = "stop test"
                 break
-            ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 4 else max(ds * 0.5, st.ds_min)
+            ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 6 else max(ds * 0.7, st.ds_min)
         return pts, special, stop, ws, ts
 
     def locate(self, name, wa, ta, wb, kind, index):
@@ -593,7 +599,7 @@ def _orbit_engine(fam, orbit, st, lam_range, S=None):
 
 def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
                     settings: ContinuationSettings | None = None, max_points: int | None = None,
-                    _tangent=None, _index: int = 0) -> Branch:
+                    _tangent=None, _index: int = 0, stop_test=None) -> Branch:
     """Continue the periodic ``orbit`` (computed at ``param`` = ``value``) within
     ``lam_range``, towards increasing (``direction`` +1) or decreasing parameter.
     Locates folds of cycles (LPC), period doublings (PD) and Neimark-Sacker points
@@ -608,7 +614,7 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         t0[-1] = 1.0 if direction > 0 else -1.0
     else:
         t0 = _tangent
-    pts, special, stop, _, _ = eng.run(w0, t0, "periodic", _index, max_points=max_points)
+    pts, special, stop, _, _ = eng.run(w0, t0, "periodic", _index, max_points=max_points, stop_test=stop_test)
     name = orbit.plane
     return Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=name)
 
@@ -699,10 +705,11 @@ def _switch_pd(fam, sp: SpecialPoint, st: ContinuationSettings, lam_range, eps=(
 
 
 def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, max_doublings: int = 6,
-                            settings: ContinuationSettings | None = None, max_points: int = 120,
-                            max_crossings: int = 128):
-    """Follow ``orbit`` towards increasing ``param`` to its first period doubling,
-    switch onto the doubled orbit, and repeat as far as the Newton iterations
+                            settings: ContinuationSettings | None = None, max_points: int = 800,
+                            max_crossings: int = 128, direction: int = 1):
+    """Follow ``orbit`` (towards increasing ``param`` for ``direction`` +1) to its first
+    period doubling, switch onto the doubled orbit, and repeat (each doubled branch is
+    followed through its folds, in whichever direction it leaves the point) as far as the Newton iterations
     converge (at most ``max_doublings``, ``max_crossings``). Returns (branches,
     list of PD points in order)."""
     st = settings or ContinuationSettings()
@@ -710,13 +717,21 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
     branches, pds = [], []
     cur, lam0, tang = orbit, float(value), None
     for k in range(max_doublings + 1):
+        def new_pd(s):
+            return s.type == "PD" and (not pds or abs(s.value - pds[-1].value) > 1e-6)
+
+        def stop_test(bp, special):
+            return any(new_pd(s) for s in special)
+
         br = continue_orbits(base, param, lam_range, cur, lam0, settings=st, max_points=max_points,
-                             _tangent=tang, _index=k, direction=1)
+                             _tangent=tang, _index=k, direction=direction, stop_test=stop_test)
         branches.append(br)
-        pd = [s for s in br.special if s.type == "PD" and (not pds or s.value > pds[-1].value + 1e-9)]
-        if not pd or cur.crossings * 2 > max_crossings or k == max_doublings:
+        pd = [s for s in br.special if new_pd(s)]
+        if not pd:
             break
         pds.append(pd[0])
+        if cur.crossings * 2 > max_crossings or k == max_doublings:
+            break
         try:
             cur, lam0, tang = _switch_pd(fam, pd[0], st, lam_range)
         except RuntimeError:
@@ -784,3 +799,91 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
         if pds:
             vals[i], accs[i] = pds[0].value, pds[0].accuracy
     return TwoParameterCurve(kind, outer, param, out_v, vals, accs)
+
+
+# ---------------------------------------------------------------------------- one call
+@dataclass(frozen=True)
+class ContinuationResult:
+    """Every branch computed by :func:`analyse`, their special points (``branch``
+    indexes ``branches``) and the Feigenbaum ratios of the longest cascade."""
+
+    param: str
+    branches: list[Branch]
+    special: list[SpecialPoint]
+    feigenbaum: list[float]
+    cascade: list[SpecialPoint]
+
+    def as_dict(self) -> dict:
+        """The JSON schema of ``brakelib continue``."""
+        return {"param": self.param, "branches": [b.as_dict() for b in self.branches],
+                "special": [s.as_dict() for s in self.special], "feigenbaum": self.feigenbaum,
+                "cascade": [s.value for s in self.cascade], "feigenbaum_limit": FEIGENBAUM_DELTA}
+
+
+def _reindex(sp: SpecialPoint, i: int) -> SpecialPoint:
+    from dataclasses import replace
+
+    return replace(sp, branch=i)
+
+
+def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
+            max_doublings: int = 6, y0=None, settings: ContinuationSettings | None = None,
+            progress: Callable[[str], None] | None = None) -> ContinuationResult:
+    """Equilibria over ``lam_range`` with their Hopf points, then periodic orbits
+    started at each Hopf point (``start`` "hopf") or from a simulated orbit at
+    ``at`` (``start`` "orbit", from ``y0``, default the system's start state),
+    continued both ways with their folds and period doublings, and the cascade of
+    period doublings followed by branch switching (at most ``max_doublings``)."""
+    if start not in ("hopf", "orbit"):
+        raise ValueError(f"start={start!r}: must be 'hopf' or 'orbit'")
+    st = settings or ContinuationSettings()
+    say = progress or (lambda msg: None)
+    lo, hi = (float(v) for v in lam_range)
+    if not lo < hi:
+        raise ValueError(f"range=({lo}, {hi}): must satisfy A < B")
+    fam = family(base, param)
+    branches: list[Branch] = []
+    special: list[SpecialPoint] = []
+    cascade: list[SpecialPoint] = []
+
+    def add(br: Branch):
+        i = len(branches)
+        branches.append(br)
+        special.extend(_reindex(s, i) for s in br.special)
+
+    say(f"equilibria over {param} in [{lo:g}, {hi:g}]")
+    eq = continue_equilibria(base, param, (lo, hi), settings=st)
+    add(eq)
+    starts = []
+    if start == "hopf":
+        for hb in [s for s in eq.special if s.type == "HB"]:
+            say(f"Hopf point at {param} = {hb.value:.8g}: switching onto the cycle")
+            o, lam = hopf_orbit(base, param, hb, plane, settings=st, lam_range=(lo, hi))
+            starts.append((o, lam, 1 if lam > hb.value else -1))
+    else:
+        v = lo if at is None else float(at)
+        say(f"simulating at {param} = {v:.8g}")
+        sys_v = fam.at(v)
+        if not hasattr(base, "replace"):
+            sys_v = sys_v
+        else:
+            from brakelib.dynamics.bifurcation import param_setter
+
+            sys_v = param_setter(param)(base, v).as_system()
+        k, _ = sys_v.plane_index(plane)
+        pv = float(sys_v.equilibrium[k]) if sys_v.equilibrium is not None else None
+        o = orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)
+        starts.append((o, v, 1))
+        say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
+        add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st))
+    for o, lam, d in starts:
+        say(f"following the cycle from {param} = {lam:.8g} and its period doublings")
+        brs, pds = period_doubling_cascade(base, param, (lo, hi), o, lam, max_doublings=max_doublings,
+                                           settings=st, direction=d)
+        for br in brs:
+            add(br)
+        if len(pds) > len(cascade):
+            cascade = pds
+        say(f"  {len(pds)} period doubling(s)")
+    return ContinuationResult(param=fam.name, branches=branches, special=special,
+                              feigenbaum=feigenbaum_ratios([s.value for s in cascade]), cascade=cascade)

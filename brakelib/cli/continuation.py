@@ -1,0 +1,67 @@
+"""``brakelib continue``: continuation of equilibria and periodic orbits in one
+parameter, with Hopf (and its criticality), fold, period-doubling and Neimark-Sacker
+points and the Feigenbaum ratios of the cascade (:mod:`brakelib.dynamics.continuation`)."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from . import UsageError, add_param_options, emit, params_from_args
+
+
+def _continue(args):
+    from brakelib.dynamics import continuation as C
+
+    prm = params_from_args(args)
+    a, b = args.range
+    if not (math.isfinite(a) and math.isfinite(b)) or a >= b:
+        raise UsageError(f"--range {a:g} {b:g}: must be two finite values A < B")
+    if args.max_doublings < 0 or args.max_doublings > 10:
+        raise UsageError(f"--max-doublings={args.max_doublings}: must be in 0..10")
+    at = args.at if args.at is not None else a
+    if not a <= at <= b:
+        raise UsageError(f"--at={at:g}: must lie in the range [{a:g}, {b:g}]")
+
+    def progress(msg):
+        if not args.json:
+            print(msg, file=sys.stderr, flush=True)
+
+    try:
+        res = C.analyse(prm, args.param, (a, b), start=args.start, at=at, plane=args.plane,
+                        max_doublings=args.max_doublings, progress=progress)
+    except (ValueError, RuntimeError) as e:
+        raise UsageError(str(e)) from None
+    payload = {**res.as_dict(), "params": prm.as_dict()}
+
+    def text():
+        lines = [f"continuation in {args.param} over [{a:g}, {b:g}] ({prm.name}), from {args.start}"]
+        for i, br in enumerate(res.branches):
+            lines.append(f"branch {i}: {br.kind}{'' if br.kind == 'equilibrium' else f', {br.crossings} crossing(s)'}"
+                         f", {len(br.points)} points, {br.values.min():.6g}..{br.values.max():.6g} ({br.stop})")
+        for sp in res.special:
+            extra = ""
+            if sp.type == "HB":
+                kind = "supercritical" if sp.lyapunov_coefficient < 0 else "subcritical"
+                extra = f"  l1 = {sp.lyapunov_coefficient:.6g} ({kind})"
+            lines.append(f"{sp.type:<4} {args.param} = {sp.value:.9g} +- {sp.accuracy:.1e}  period {sp.period:.6g}"
+                         f"{extra}  [branch {sp.branch}]")
+        if res.feigenbaum:
+            lines.append("Feigenbaum ratios: " + ", ".join(f"{d:.4g}" for d in res.feigenbaum) +
+                         f" (limit {C.FEIGENBAUM_DELTA:.4f})")
+        return "\n".join(lines)
+
+    emit(args, payload, text)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("continue", help="continuation: Hopf, fold and period-doubling points, Feigenbaum ratios")
+    add_param_options(p)
+    p.add_argument("--param", required=True, help="parameter: a Params field, theta_deg, damping or p")
+    p.add_argument("--range", nargs=2, type=float, required=True, metavar=("A", "B"), help="parameter range")
+    p.add_argument("--from", dest="start", choices=("hopf", "orbit"), default="hopf",
+                   help="start periodic orbits at the Hopf point (default) or from a simulated orbit")
+    p.add_argument("--at", type=float, default=None, help="parameter value of the simulated orbit (--from orbit)")
+    p.add_argument("--plane", default="v_a", help="section coordinate through the equilibrium (default v_a)")
+    p.add_argument("--max-doublings", type=int, default=6, help="period doublings to follow (default 6)")
+    p.set_defaults(func=_continue)
