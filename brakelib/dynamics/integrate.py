@@ -15,8 +15,14 @@ Two methods share the driver interface:
 
 - ``RK4`` (method 0): classical fixed-step fourth-order Runge-Kutta.
 - ``DOPRI5`` (method 1): the Dormand-Prince 5(4) embedded pair with the standard
-  step-size controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4), error
-  measured on the state components only, RMS norm with ``atol + rtol |y|``.
+  step-size controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4), RMS
+  error norm with ``atol + rtol |y|`` on the state and, when tangent vectors are
+  integrated, on each tangent column relative to its own size (:func:`_dopri_try`):
+  the step then resolves the tangent dynamics too, including the stiff contraction
+  that the state alone never excites. Dense output of order 4 (:func:`dopri_dense`).
+
+:func:`advance_to` runs either method to a fixed end time; :func:`flow_and_monodromy`
+returns the time-T flow and its fundamental matrix (monodromy matrices).
 
 Workspace layout (``ws``, shape (10, dim)): on entry to :func:`advance`, ``ws[0]``
 must hold ``dz/dt`` at ``z`` (call :func:`init_workspace`). On return ``ws[0]`` holds
@@ -40,6 +46,7 @@ for bit (no fastmath, no reordering).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -52,7 +59,10 @@ METHODS = {"rk4": RK4, "dopri5": DOPRI5}
 OK = 0
 DIVERGED = 1
 STEP_UNDERFLOW = 2
+STEP_LIMIT = 3
 STATUS_MESSAGES = {
+    STEP_LIMIT: "step count bound reached (brakelib.dynamics.budget.MAX_STEPS); the tolerance is too tight or "
+    "the horizon too long for this system",
     DIVERGED: "integration diverged (state not finite or beyond the blow-up limit); "
     "reduce the step dt (the stick zone is stiff) or check the parameters",
     STEP_UNDERFLOW: "adaptive step size fell below the minimum; the problem is too stiff for "
@@ -166,7 +176,11 @@ def rk4_step(rhs, jac, n, m, z, p, h, ws, J):
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
-    """One Dormand-Prince trial step from z into ws[7]; returns the error norm."""
+    """One Dormand-Prince trial step from z into ws[7]; returns the error norm: the
+    larger of the RMS norms of the state error (scale ``atol + rtol |y|``) and, with
+    m > 0 tangent vectors, of the tangent error, each column scaled by ``atol + rtol
+    max|column|`` (relative to the column, i.e. in the frame that Gram-Schmidt
+    re-orthonormalises, where every column starts at unit length)."""
     dim = z.shape[0]
     k1, k2, k3, k4, k5, k6, tmp, y5 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
     for i in range(dim):
@@ -191,8 +205,27 @@ def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
     for i in range(n):
         e = h * (_E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * tmp[i])
         sc = atol + rtol * max(abs(z[i]), abs(y5[i]))
-        err += (e / sc) ** 2
-    return math.sqrt(err / n)
+        if sc > 0.0:  # sc = 0 only with atol = 0 at an exact zero, where e = 0 too
+            err += (e / sc) ** 2
+    err = err / n
+    if m > 0:
+        # tangent vectors: each column's error relative to that column's size, so a
+        # contracting direction (lambda_n << 0) is resolved as well as the growing one
+        errt = 0.0
+        for k in range(m):
+            cm = 0.0
+            for i in range(n):
+                j = n + i * m + k
+                cm = max(cm, abs(z[j]), abs(y5[j]))
+            sc = atol + rtol * cm
+            if not sc > 0.0:
+                continue
+            for i in range(n):
+                j = n + i * m + k
+                e = h * (_E1 * k1[j] + _E3 * k3[j] + _E4 * k4[j] + _E5 * k5[j] + _E6 * k6[j] + _E7 * tmp[j])
+                errt += (e / sc) ** 2
+        err = max(err, errt / (n * m))
+    return math.sqrt(err)
 
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
@@ -289,6 +322,139 @@ def integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, 
             if t + h > t_end:
                 h = max(t_end - t, hmin)
     return OK, steps
+
+
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
+def advance_to(rhs, jac, n, m, z, p, t, t_end, h, method, rtol, atol, hmin, limit, max_steps, ws, J):
+    """Advance z (ws[0] = dz/dt at z on entry) from time t to ``t_end`` exactly.
+
+    RK4: round((t_end - t) / h) fixed steps of h. DOPRI5: ``h`` is the first try, the
+    last step is shortened to land on t_end. No more than ``max_steps`` steps.
+    Returns (status, steps, t reached, h_next: the controller's proposal for the next
+    step, not shortened by the end point)."""
+    steps = 0
+    if method == RK4:
+        n_fixed = int(round((t_end - t) / h))
+        if n_fixed > max_steps:
+            return STEP_LIMIT, 0, t, h
+        for s in range(n_fixed):
+            rk4_step(rhs, jac, n, m, z, p, h, ws, J)
+            steps += 1
+            if diverged(z, n, limit):
+                return DIVERGED, steps, t + steps * h, h
+        return OK, steps, t_end if n_fixed > 0 else t, h
+    h_next = h
+    while t < t_end:
+        if steps >= max_steps:
+            return STEP_LIMIT, steps, t, h_next
+        h_try = h_next
+        last = t + h_try >= t_end
+        if last:
+            h_try = t_end - t
+        h_taken, h_prop = _dopri_step(rhs, jac, n, m, z, p, h_try, rtol, atol, hmin, ws, J)
+        if h_taken < 0:
+            return STEP_UNDERFLOW, steps, t, h_next
+        steps += 1
+        if diverged(z, n, limit):
+            return DIVERGED, steps, t + h_taken, h_next
+        if last and h_taken == h_try:
+            t = t_end
+            h_next = max(h_next, h_prop)
+        else:
+            t = t + h_taken
+            h_next = h_prop
+    return OK, steps, t, h_next
+
+
+@njit(cache=_CACHE_SYSTEM_ARGS)
+def flow_kernel(rhs, jac, n, z, p, t_end, h, rtol, atol, hmin, limit, max_steps, ws, J):
+    """Integrate z = [y, Phi] (n + n*n, Phi = I on entry) from 0 to ``t_end`` with
+    DOPRI5, error control on state and tangent columns. Returns (status, steps, t)."""
+    init_workspace(rhs, jac, n, n, z, p, ws, J)
+    status, steps, t, h_next = advance_to(rhs, jac, n, n, z, p, 0.0, t_end, h, DOPRI5, rtol, atol, hmin, limit,
+                                          max_steps, ws, J)
+    return status, steps, t
+
+
+def initial_step(rhs, y, p, t_span: float, rtol: float, atol: float) -> float:
+    """A first trial step for DOPRI5 (Hairer, Norsett & Wanner II.4, first stage of
+    their starting-step algorithm): 0.01 |y| / |f(y)| in the tolerance-scaled RMS norm,
+    at most t_span / 10 (the controller corrects it within a few steps)."""
+    y = np.asarray(y, dtype=float)
+    f = np.zeros_like(y)
+    rhs(y, p, f)
+    sc = atol + rtol * np.abs(y)
+    sc = np.where(sc > 0, sc, rtol * max(float(np.abs(y).max()), 1e-300))
+    d0 = float(np.sqrt(np.mean((y / sc) ** 2)))
+    d1 = float(np.sqrt(np.mean((f / sc) ** 2)))
+    h = 1e-6 * t_span if d0 < 1e-5 or d1 < 1e-5 or not math.isfinite(d1) else 0.01 * d0 / d1
+    return float(min(h, t_span / 10.0))
+
+
+@dataclass(frozen=True)
+class Flow:
+    """The time-T flow map of a system and its derivative.
+
+    ``y`` (n,): the state phi_T(y0); ``monodromy`` (n, n): the fundamental matrix
+    Phi(T) = d phi_T / d y0 (the monodromy matrix when T is the period of a closed
+    orbit through y0; its eigenvalues are the Floquet multipliers); ``t`` (= T),
+    ``steps`` accepted DOPRI5 steps, ``rtol``/``atol`` used."""
+
+    y: np.ndarray
+    monodromy: np.ndarray
+    t: float
+    steps: int
+    rtol: float
+    atol: float
+
+
+def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: float = 1e-12, *,
+                       h0: float | None = None, limit: float = math.inf, max_steps: int | None = None) -> Flow:
+    """Integrate dy/dt = f(y; p) and the variational equations dPhi/dt = J(y) Phi,
+    Phi(0) = I, from t = 0 to the fixed time ``T`` (system time unit) with the
+    adaptive DOPRI5 pair of this module, the error norm covering every column of Phi
+    relative to its size (see :func:`_dopri_try`); returns a :class:`Flow`.
+
+    ``rhs(y, p, out)``/``jac(y, p, J)`` compiled as in :mod:`brakelib.dynamics.system`
+    (a System's ``rhs``, ``jac``, ``p``); ``h0`` first trial step (default
+    :func:`initial_step`); ``limit`` blow-up bound on |y|; ``max_steps`` (default
+    :data:`brakelib.dynamics.budget.MAX_STEPS`). Raises RuntimeError on divergence,
+    step underflow or the step bound. Used for Floquet multipliers of periodic orbits
+    (eq. (17) region of the paper: the stability of the limit cycle).
+    """
+    from brakelib.dynamics import budget
+
+    y0 = np.array(y0, dtype=float).ravel()
+    n = y0.size
+    if n < 1 or not np.all(np.isfinite(y0)):
+        raise ValueError(f"y0={y0!r}: must be a non-empty vector of finite numbers")
+    T = float(T)
+    if not (math.isfinite(T) and T > 0):
+        raise ValueError(f"T={T!r}: must be finite and > 0 (system time unit)")
+    check_tolerances(rtol, atol)
+    p = np.ascontiguousarray(p, dtype=float)
+    h = initial_step(rhs, y0, p, T, rtol, atol) if h0 is None else float(h0)
+    budget.check_step(h, T, name="h0")
+    z = np.zeros(n + n * n)
+    z[:n] = y0
+    z[n::n + 1] = 1.0
+    ws, J = new_workspace(n, n)
+    mx = budget.MAX_STEPS if max_steps is None else int(max_steps)
+    status, steps, t = flow_kernel(rhs, jac, n, z, p, T, h, float(rtol), float(atol), 1e-14 * T, float(limit), mx,
+                                   ws, J)
+    if status != OK:
+        raise RuntimeError(f"flow_and_monodromy: {STATUS_MESSAGES[status]} (t = {t:.6g} of T = {T:.6g}, "
+                           f"{steps} steps)")
+    return Flow(y=z[:n].copy(), monodromy=z[n:].reshape(n, n).copy(), t=float(t), steps=int(steps),
+                rtol=float(rtol), atol=float(atol))
+
+
+def check_tolerances(rtol: float, atol: float) -> None:
+    """Clear errors for tolerances outside 0 < rtol < 1 (not below 1e-15), atol >= 0."""
+    if not (isinstance(rtol, (int, float, np.floating)) and math.isfinite(rtol) and 1e-15 <= rtol < 1):
+        raise ValueError(f"rtol={rtol!r}: must be in [1e-15, 1)")
+    if not (isinstance(atol, (int, float, np.floating)) and math.isfinite(atol) and atol >= 0):
+        raise ValueError(f"atol={atol!r}: must be finite and >= 0")
 
 
 def new_workspace(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
