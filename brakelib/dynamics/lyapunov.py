@@ -52,9 +52,10 @@ from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
-from brakelib.dynamics.system import as_system
+from brakelib.dynamics.system import Periods, as_system
 
-__all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_spectrum_system", "lyapunov_kernel",
+__all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_spectrum_system",
+           "lyapunov_kernel", "transient_kernel",
            "kaplan_yorke", "gram_schmidt"]
 
 LN2 = math.log(2.0)
@@ -90,83 +91,174 @@ def gram_schmidt(z, n, m, logs):
     return True
 
 
-@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
-def lyapunov_kernel(rhs, jac, n, z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks, limit, ws, J,
-                    block_sums_out, block_times_out, running_out, running_t_out, logs, trace_out):
-    """Benettin/Wolf spectrum kernel (fixed-step RK4).
+# Resumable kernel state, a float64 array ``acc`` carried between chunked calls (so
+# that a progress bar or a chunked run gives bit-identical results):
+ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN = range(5)
+ACC_SIZE = 5
 
-    ``z`` has length n + n*n: z[:n] the start state, z[n:] is overwritten with the
-    identity. First ``n_transient_steps`` steps of the state alone (m = 0), then
-    ``n_steps`` steps of state + n tangent vectors, with modified Gram-Schmidt every
-    ``renorm_every`` steps (n_steps must be a multiple). Log-norm sums go to
-    ``block_sums_out[b, :]`` (shape (n_blocks, n)) and the block durations to
-    ``block_times_out``; ``running_out`` (R, n) / ``running_t_out`` (R,) receive the
-    running estimate (sum / elapsed time) at R evenly spaced renormalisations;
-    ``logs`` (n,) is scratch; ``trace_out[0]`` receives the time-averaged trace of J
-    over the measured steps. Returns (status, steps done).
-    """
-    m = n
-    dim = n + n * m
-    y = z[:n]
-    # transient: state only
-    _int.init_workspace(rhs, jac, n, 0, y, p, ws, J)
-    for s in range(n_transient_steps):
-        _int.rk4_step(rhs, jac, n, 0, y, p, h, ws, J)
-        if _int.diverged(y, n, limit):
-            return _int.DIVERGED, s + 1
-    # tangent vectors start as the identity
+
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+def transient_kernel(rhs, jac, n, y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps, ws, J, acc):
+    """Advance the state alone (ws[0] = f(y) on entry) from acc[ACC_T] until t_stop,
+    the last step landing exactly on ``t_end`` (>= t_stop): chunk ends do not shorten
+    steps, so chunked and single calls agree bit for bit. RK4 takes whole steps of
+    acc[ACC_H]. Returns a status code of :mod:`brakelib.dynamics.integrate`."""
+    t = acc[ACC_T]
+    h = acc[ACC_H]
+    steps = 0
+    status = _int.OK
+    if method == _int.RK4:
+        n_fixed = int(round(t_stop / h)) - int(round(t / h))
+        for s in range(n_fixed):
+            _int.rk4_step(rhs, jac, n, 0, y, p, h, ws, J)
+            steps += 1
+            if _int.diverged(y, n, limit):
+                status = _int.DIVERGED
+                break
+        t = t_stop if status == _int.OK else t + steps * h
+    else:
+        while t < t_stop:
+            if acc[ACC_STEPS] + steps >= max_steps:
+                status = _int.STEP_LIMIT
+                break
+            h_try = h
+            last = t + h_try >= t_end
+            if last:
+                h_try = t_end - t
+            h_taken, h_prop = _int._dopri_step(rhs, jac, n, 0, y, p, h_try, rtol, atol, hmin, ws, J)
+            if h_taken < 0:
+                status = _int.STEP_UNDERFLOW
+                break
+            steps += 1
+            if _int.diverged(y, n, limit):
+                status = _int.DIVERGED
+                break
+            if last and h_taken == h_try:
+                t = t_end
+                h = max(h, h_prop)
+            else:
+                t += h_taken
+                h = h_prop
+    acc[ACC_T] = t
+    acc[ACC_H] = h
+    acc[ACC_STEPS] += steps
+    return status
+
+
+@njit(cache=True)
+def reset_tangent(z, n, m):
+    """Q = the first m columns of the identity (n x m, row-major in z[n:])."""
     for i in range(n):
         for k in range(m):
             z[n + i * m + k] = 1.0 if i == k else 0.0
-    _int.init_workspace(rhs, jac, n, m, z, p, ws, J)
-    n_ren = n_steps // renorm_every
-    n_run = running_out.shape[0]
-    for b in range(n_blocks):
-        block_times_out[b] = 0.0
-        for k in range(n):
-            block_sums_out[b, k] = 0.0
-    for k in range(n):
-        logs[k] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _trace(J, n):
     tr = 0.0
-    t = 0.0
-    r_next = 0
-    steps = n_transient_steps
-    for r in range(n_ren):
-        for s in range(renorm_every):
+    for i in range(n):
+        tr += J[i, i]
+    return tr
+
+
+@njit(cache=False, inline="always")
+def _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_steps, ws, J, acc):
+    """Integrate state + m tangent vectors over one renormalisation interval: RK4
+    round(tau / h) fixed steps, DOPRI5 steps until at least ``tau`` has elapsed
+    (never shortened). Adds the time integral of trace J (at each step's end point,
+    where the last stage left J) to acc[ACC_TRACE]. Returns (status, elapsed)."""
+    h = acc[ACC_H]
+    elapsed = 0.0
+    tr = 0.0
+    steps = 0
+    status = _int.OK
+    if method == _int.RK4:
+        for s in range(int(round(tau / h))):
             _int.rk4_step(rhs, jac, n, m, z, p, h, ws, J)
             steps += 1
             if _int.diverged(z, n, limit):
-                return _int.DIVERGED, steps
-            # J now holds the Jacobian at the new state (last stage of the step)
-            for i in range(n):
-                tr += J[i, i]
-        t += renorm_every * h
-        b = (r * n_blocks) // n_ren
-        for k in range(n):
+                status = _int.DIVERGED
+                break
+            tr += h * _trace(J, n)
+            elapsed += h
+    else:
+        while elapsed < tau:
+            if acc[ACC_STEPS] + steps >= max_steps:
+                status = _int.STEP_LIMIT
+                break
+            h_taken, h = _int._dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
+            if h_taken < 0:
+                status = _int.STEP_UNDERFLOW
+                break
+            steps += 1
+            if _int.diverged(z, n, limit):
+                status = _int.DIVERGED
+                break
+            tr += h_taken * _trace(J, n)
+            elapsed += h_taken
+    acc[ACC_H] = h
+    acc[ACC_STEPS] += steps
+    acc[ACC_TRACE] += tr
+    return status, elapsed
+
+
+@njit(cache=True, inline="always")
+def _refresh_tangent_derivative(z, n, m, ws, J):
+    """ws[0][n:] = J Q after Gram-Schmidt changed Q (J is at the current state)."""
+    for i in range(n):
+        for k in range(m):
+            acc = 0.0
+            for j in range(n):
+                acc += J[i, j] * z[n + j * m + k]
+            ws[0, n + i * m + k] = acc
+
+
+@njit(cache=True, inline="always")
+def _record_running(running_out, running_t_out, r, n_ren, b, block_sums_out, m, t, acc):
+    """Running estimate (sum of log norms / elapsed time) at the evenly spaced
+    renormalisations that fall on r."""
+    n_run = running_out.shape[0]
+    r_next = int(acc[ACC_RUN])
+    while r_next < n_run and (r + 1) * n_run >= (r_next + 1) * n_ren:
+        running_t_out[r_next] = t
+        for k in range(m):
+            tot = 0.0
+            for bb in range(b + 1):
+                tot += block_sums_out[bb, k]
+            running_out[r_next, k] = tot / t
+        r_next += 1
+    acc[ACC_RUN] = r_next
+
+
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+def lyapunov_kernel(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks,
+                    max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
+    """Benettin/Wolf measurement, renormalisations r0 .. r1-1 of n_ren.
+
+    ``z`` = [y (n), Q (n x m row-major)], ws[0] = dz/dt at z on the first call
+    (after :func:`reset_tangent`); each interval of length ``tau`` (see
+    :func:`_interval`) ends with modified Gram-Schmidt, whose log norms are added to
+    block b = r n_blocks // n_ren of ``block_sums_out`` (n_blocks, m) and the
+    interval to ``block_times_out``; ``running_out`` (R, m) / ``running_t_out`` (R,)
+    receive the running estimate at R evenly spaced renormalisations; ``logs`` (m,)
+    is scratch; ``acc`` the resumable state (ACC_*; zero-initialised except ACC_H =
+    the step). Returns a status code."""
+    for r in range(r0, r1):
+        status, elapsed = _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_steps, ws, J, acc)
+        if status != _int.OK:
+            return status
+        acc[ACC_T] += elapsed
+        for k in range(m):
             logs[k] = 0.0
         if not gram_schmidt(z, n, m, logs):
-            return _int.DIVERGED, steps
-        for k in range(n):
+            return _int.DIVERGED
+        b = (r * n_blocks) // n_ren
+        for k in range(m):
             block_sums_out[b, k] += logs[k]
-        block_times_out[b] += renorm_every * h
-        # the tangent part of dz/dt at z changed: refresh it with the current J
-        for i in range(n):
-            for k in range(m):
-                acc = 0.0
-                for j in range(n):
-                    acc += J[i, j] * z[n + j * m + k]
-                ws[0, n + i * m + k] = acc
-        # running estimate
-        while r_next < n_run and (r + 1) * n_run >= (r_next + 1) * n_ren:
-            running_t_out[r_next] = t
-            for k in range(n):
-                tot = 0.0
-                for bb in range(b + 1):
-                    tot += block_sums_out[bb, k]
-                running_out[r_next, k] = tot / t
-            r_next += 1
-    trace_out[0] = tr / max(n_ren * renorm_every, 1)
-    return _int.OK, steps
+        block_times_out[b] += elapsed
+        _refresh_tangent_derivative(z, n, m, ws, J)
+        _record_running(running_out, running_t_out, r, n_ren, b, block_sums_out, m, acc[ACC_T], acc)
+    return _int.OK
 
 
 def kaplan_yorke(exponents) -> float:
@@ -196,7 +288,10 @@ class LyapunovSpectrum:
     ``chaotic`` (lambda_1 > 2 stderr_1 + rel_tol |lambda_n|), ``chaos_threshold``
     (the right side), ``window_lambda1`` (lambda_1 per block), ``sustained``, and the
     settings: ``t_transient``, ``t_total`` (s, measured span after the transient),
-    ``dt``, ``renorm_every``, ``n_blocks``, ``final_state``.
+    ``dt`` (RK4 step, or the adaptive method's first trial step), ``renorm_every``,
+    ``n_blocks``, ``steps`` (accepted steps, transient included), ``final_state``,
+    ``method``, ``rtol``/``atol`` (adaptive), ``renorm_interval`` (time between
+    Gram-Schmidt), ``n_vectors`` (tangent vectors: n, or 1 for lambda_1 alone).
     """
 
     exponents: np.ndarray
@@ -220,6 +315,11 @@ class LyapunovSpectrum:
     n_blocks: int
     steps: int
     final_state: np.ndarray = field(repr=False)
+    method: str = "rk4"
+    rtol: float = math.nan
+    atol: float = math.nan
+    renorm_interval: float = math.nan
+    n_vectors: int = 0
 
     @property
     def lambda1(self) -> float:
@@ -228,111 +328,279 @@ class LyapunovSpectrum:
 
     def as_dict(self) -> dict:
         """JSON-ready summary (the CLI's keys)."""
-        return {
+        d = {
             "exponents": self.exponents.tolist(), "exponents_bits": self.exponents_bits.tolist(),
             "stderr": self.stderr.tolist(), "kaplan_yorke_dimension": self.kaplan_yorke_dimension,
             "trace_mean": self.trace_mean, "sum_check": self.sum_check, "zero_index": self.zero_index,
             "chaotic": self.chaotic, "sustained": self.sustained, "chaos_threshold": self.chaos_threshold,
             "t_transient": self.t_transient, "t_total": self.t_total, "dt": self.dt,
-            "renorm_every": self.renorm_every, "n_blocks": self.n_blocks,
+            "renorm_every": self.renorm_every, "n_blocks": self.n_blocks, "method": self.method,
+            "rtol": self.rtol if self.method != "rk4" else None, "atol": self.atol if self.method != "rk4" else None,
+            "renorm_interval": self.renorm_interval, "n_vectors": self.n_vectors, "steps": self.steps,
         }
+        if not math.isfinite(d["sum_check"]):
+            d["sum_check"] = None
+            d["kaplan_yorke_dimension"] = None
+            d["reason"] = "lambda_1 only (one tangent vector): no sum rule or Kaplan-Yorke dimension"
+        return d
 
 
-def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: float, dt: float,
-                             renorm_every: int = 10, n_blocks: int = 20, limit: float = math.inf,
-                             n_running: int = 200, rel_tol: float = 1e-4, label: str = "system") -> LyapunovSpectrum:
-    """Full Lyapunov spectrum of any compiled system ``rhs(y, p, out)``, ``jac(y, p, J)``.
+def _method(method, dt) -> str:
+    """Default method: "rk4" when a fixed step ``dt`` is given, else "dopri5"."""
+    if method is None:
+        return "rk4" if dt is not None else "dopri5"
+    _int.method_code(method)
+    return method
 
-    ``t_transient`` (discarded, state only) and ``t_total`` (measured, after the
-    transient) in the system's time unit; fixed RK4 step ``dt``; renormalisation
-    every ``renorm_every`` steps; ``n_blocks`` blocks for the standard error.
-    ``t_total`` is rounded to a whole number of renormalisations, at least n_blocks.
-    Raises ``RuntimeError`` if the trajectory diverges (not finite / beyond ``limit``).
-    """
-    y0 = np.array(y0, dtype=float).ravel()
-    n = y0.size
-    p = np.ascontiguousarray(p, dtype=float)
-    dt = float(dt)
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt={dt!r}: must be > 0")
-    if not (t_transient >= 0 and math.isfinite(t_transient)):
-        raise ValueError(f"t_transient={t_transient!r}: must be >= 0")
-    if not (t_total > 0 and math.isfinite(t_total)):
-        raise ValueError(f"t_total={t_total!r}: must be > 0")
-    renorm_every = int(renorm_every)
-    n_blocks = int(n_blocks)
-    if renorm_every < 1:
-        raise ValueError(f"renorm_every={renorm_every!r}: must be >= 1")
-    if n_blocks < 2:
-        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
-    if not np.all(np.isfinite(y0)):
-        raise ValueError("y0 must be finite")
-    n_tr = int(round(t_transient / dt))
-    n_ren = max(int(round(t_total / (dt * renorm_every))), n_blocks)
-    n_steps = n_ren * renorm_every
-    z = np.zeros(n + n * n)
+
+def _chunks(n: int, progress: bool, parts: int = 100) -> list[tuple[int, int]]:
+    if not progress or n <= 1:
+        return [(0, n)]
+    edges = np.unique(np.linspace(0, n, min(parts, n) + 1).astype(int))
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def _bar(progress, total, desc, unit):
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, leave=False)
+
+
+@dataclass
+class _Run:
+    """Arrays of one measurement (kernel outputs)."""
+
+    z: np.ndarray
+    ws: np.ndarray
+    J: np.ndarray
+    block_sums: np.ndarray
+    block_times: np.ndarray
+    running: np.ndarray
+    running_t: np.ndarray
+    logs: np.ndarray
+    acc: np.ndarray
+
+
+def _new_run(y0, n, m, n_blocks, n_running, h) -> _Run:
+    z = np.zeros(n + n * m)
     z[:n] = y0
-    ws, J = _int.new_workspace(n, n)
-    block_sums = np.zeros((n_blocks, n))
-    block_times = np.zeros(n_blocks)
-    n_running = max(1, min(int(n_running), n_ren))
-    running = np.zeros((n_running, n))
-    running_t = np.zeros(n_running)
-    logs = np.zeros(n)
-    trace = np.zeros(1)
+    ws, J = _int.new_workspace(n, m)
+    acc = np.zeros(ACC_SIZE)
+    acc[ACC_H] = h
+    return _Run(z=z, ws=ws, J=J, block_sums=np.zeros((n_blocks, m)), block_times=np.zeros(n_blocks),
+                running=np.zeros((n_running, m)), running_t=np.zeros(n_running), logs=np.zeros(m), acc=acc)
+
+
+def _fail(label, status, run: _Run, phase: str, dt_info: str):
+    msg = _int.STATUS_MESSAGES[status]
+    raise RuntimeError(f"lyapunov_spectrum({label}): {'diverged' if status == _int.DIVERGED else 'stopped'} "
+                       f"during the {phase} after {int(run.acc[ACC_STEPS])} steps (t = {run.acc[ACC_T]:.6g}, "
+                       f"{dt_info}): {msg}")
+
+
+def _run_transient(rhs, jac, n, run: _Run, p, code, rtol, atol, hmin, limit, t_transient, max_steps, progress,
+                   label, dt_info):
+    """Step 1: the state alone over t_transient (ws[0] ends holding f(y))."""
+    kern = _kernels.kernel("lyapunov_transient", transient_kernel, rhs, jac, n)
+    y = run.z[:n]
+    _int.init_workspace(rhs, jac, n, 0, y, p, run.ws, run.J)
+    if t_transient <= 0:
+        return
+    if code == _int.RK4:
+        n_fixed = int(round(t_transient / run.acc[ACC_H]))
+        stops = [k * run.acc[ACC_H] for k in np.unique(np.linspace(0, n_fixed, 51 if progress else 2).astype(int))[1:]]
+    else:
+        stops = list(np.linspace(0.0, t_transient, 51)[1:]) if progress else [t_transient]
+    bar = _bar(progress, len(stops), f"transient ({label})", "chunk")
+    for ts in stops:
+        status = kern(y, p, code, rtol, atol, hmin, limit, float(ts), float(t_transient), max_steps, run.ws, run.J,
+                      run.acc)
+        if status != _int.OK:
+            _fail(label, status, run, "transient", dt_info)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    run.acc[ACC_T] = 0.0
+
+
+def _run_measurement(rhs, jac, n, m, run: _Run, p, code, rtol, atol, hmin, limit, tau, n_ren, n_blocks, max_steps,
+                     progress, label, dt_info):
+    """Step 2: state + m tangent vectors (Q = identity columns) over n_ren intervals."""
     kern = _kernels.kernel("lyapunov", lyapunov_kernel, rhs, jac, n)
-    status, steps = kern(z, p, dt, n_tr, n_steps, renorm_every, n_blocks, float(limit), ws, J, block_sums,
-                         block_times, running, running_t, logs, trace)
-    if status != _int.OK:
-        raise RuntimeError(f"lyapunov_spectrum({label}): diverged after {steps} steps "
-                           f"(t = {steps * dt:.6g}, dt = {dt:.3g}): {_int.STATUS_MESSAGES[_int.DIVERGED]}")
-    T = block_times.sum()
-    raw = block_sums.sum(axis=0) / T
-    order = np.argsort(-raw, kind="stable")
+    reset_tangent(run.z, n, m)
+    _int.init_workspace(rhs, jac, n, m, run.z, p, run.ws, run.J)
+    steps_before = run.acc[ACC_STEPS]
+    bar = _bar(progress, n_ren, f"spectrum ({label})", "renorm")
+    for r0, r1 in _chunks(n_ren, progress):
+        status = kern(m, run.z, p, code, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks, max_steps, run.ws,
+                      run.J, run.block_sums, run.block_times, run.running, run.running_t, run.logs, run.acc)
+        if status != _int.OK:
+            _fail(label, status, run, "measurement", dt_info)
+        if bar is not None:
+            bar.update(r1 - r0)
+    if bar is not None:
+        bar.close()
+    return int(run.acc[ACC_STEPS] - steps_before)
+
+
+def _summarise(run: _Run, n, m, n_blocks, rel_tol, label, dt_info, warn_sum_rule=True):
+    """Step 3: exponents, standard errors, chaos tests and the sum rule."""
+    T = run.block_times.sum()
+    raw = run.block_sums.sum(axis=0) / T
     # Gram-Schmidt already orders the exponents (column k gets the k-th largest
     # rate); the sort only guards against ties at finite time.
+    order = np.argsort(-raw, kind="stable")
     lam = raw[order]
-    blocks = (block_sums / block_times[:, None])[:, order]
+    blocks = (run.block_sums / run.block_times[:, None])[:, order]
     stderr = blocks.std(axis=0, ddof=1) / math.sqrt(n_blocks)
-    running = running[:, order]
-    thr = float(2 * stderr[0] + rel_tol * abs(lam[-1]))
+    tm = float(run.acc[ACC_TRACE] / T)
+    # the floor of the chaos test: rel_tol |lambda_n|; with fewer than n vectors the
+    # mean trace (the sum of all n exponents, dominated by lambda_n) stands in
+    floor = rel_tol * abs(lam[-1] if m == n else tm)
+    thr = float(2 * stderr[0] + floor)
     chaotic = bool(lam[0] > thr)
     w = blocks[:, 0]
     tail = w[n_blocks // 2:]
     tail_err = tail.std(ddof=1) / math.sqrt(tail.size)
-    sustained = bool(chaotic and tail.mean() > 2 * tail_err + rel_tol * abs(lam[-1]))
-    tm = float(trace[0])
-    if abs(lam.sum() - tm) > SUM_RULE_TOL * max(abs(tm), 1e-300):
+    sustained = bool(chaotic and tail.mean() > 2 * tail_err + floor)
+    sum_check = float(lam.sum() - tm) if m == n else math.nan
+    if warn_sum_rule and m == n and abs(sum_check) > SUM_RULE_TOL * max(abs(tm), 1e-300):
         warnings.warn(f"lyapunov_spectrum({label}): sum of exponents {lam.sum():.6g} differs from the mean "
-                      f"Jacobian trace {tm:.6g} by more than {SUM_RULE_TOL:.0%}: the step dt = {dt:.3g} does not "
-                      "resolve the fastest contraction (stiff stick zone); reduce dt", RuntimeWarning, stacklevel=3)
-    return LyapunovSpectrum(
-        exponents=lam, exponents_bits=lam / LN2, stderr=stderr, block_estimates=blocks,
-        running_times=running_t.copy(), running=running, trace_mean=tm, sum_check=float(lam.sum() - tm),
-        zero_index=int(np.argmin(np.abs(lam))), kaplan_yorke_dimension=kaplan_yorke(lam), chaotic=chaotic,
-        chaos_threshold=thr, window_lambda1=w.copy(), sustained=sustained, t_transient=n_tr * dt,
-        t_total=n_steps * dt, dt=dt, renorm_every=renorm_every, n_blocks=n_blocks, steps=int(steps),
-        final_state=z[:n].copy(),
-    )
+                      f"Jacobian trace {tm:.6g} by more than {SUM_RULE_TOL:.0%}: {dt_info} does not resolve the "
+                      "fastest contraction (stiff stick zone); reduce dt (RK4) or rtol (adaptive)",
+                      RuntimeWarning, stacklevel=4)
+    return dict(exponents=lam, exponents_bits=lam / LN2, stderr=stderr, block_estimates=blocks,
+                running_times=run.running_t.copy(), running=run.running[:, order], trace_mean=tm,
+                sum_check=sum_check, zero_index=int(np.argmin(np.abs(lam))),
+                kaplan_yorke_dimension=kaplan_yorke(lam) if m == n else math.nan, chaotic=chaotic,
+                chaos_threshold=thr, window_lambda1=w.copy(), sustained=sustained)
 
 
-def lyapunov_spectrum(system, t_transient: float = 300.0, t_total: float = 1500.0, dt: float | None = None, *,
-                      renorm_every: int = 10, n_blocks: int = 20, y0=None, n_running: int = 200,
-                      rel_tol: float = 1e-4) -> LyapunovSpectrum:
+def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: float, dt: float | None = None,
+                             method: str | None = None, rtol: float = 1e-6, atol: float = 1e-9,
+                             renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20,
+                             limit: float = math.inf, n_running: int = 200, rel_tol: float = 1e-4,
+                             n_vectors: int | None = None, progress: bool = False, max_steps: int | None = None,
+                             label: str = "system", warn_sum_rule: bool = True) -> LyapunovSpectrum:
+    """Lyapunov spectrum of any compiled system ``rhs(y, p, out)``, ``jac(y, p, J)``.
+
+    ``t_transient`` (discarded, state only) and ``t_total`` (measured, after the
+    transient) in the system's time unit. ``method``: "dopri5" (adaptive, error
+    control on the state and every tangent column, tolerances ``rtol``/``atol``; ``dt``
+    is the first trial step, default :func:`brakelib.dynamics.integrate.initial_step`)
+    or "rk4" (fixed step ``dt``); default "rk4" when ``dt`` is given, else "dopri5".
+    Gram-Schmidt every ``renorm_interval`` time units (default ``renorm_every`` x
+    ``dt``, or x the first trial step); ``n_blocks`` blocks for the standard error;
+    ``n_vectors`` (default n) tangent vectors: 1 gives lambda_1 alone at a fraction
+    of the cost (then ``sum_check`` and the Kaplan-Yorke dimension are NaN and the
+    chaos floor uses |trace_mean|). ``t_total`` covers a whole number of intervals,
+    at least n_blocks (RK4: exact; adaptive: each interval ends on the first step
+    past it). ``progress`` shows tqdm bars (results identical). Raises
+    ``RuntimeError`` if the trajectory diverges (not finite / beyond ``limit``) or
+    the step bound :data:`brakelib.dynamics.budget.MAX_STEPS` is reached.
+    """
+    from brakelib.dynamics import budget
+
+    y0 = np.array(y0, dtype=float).ravel()
+    n = y0.size
+    p = np.ascontiguousarray(p, dtype=float)
+    method = _method(method, dt)
+    code = _int.method_code(method)
+    if not (isinstance(t_transient, (int, float, np.floating)) and t_transient >= 0 and math.isfinite(t_transient)):
+        raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
+    if not (isinstance(t_total, (int, float, np.floating)) and t_total > 0 and math.isfinite(t_total)):
+        raise ValueError(f"t_total={t_total!r}: must be finite and > 0")
+    if not np.all(np.isfinite(y0)):
+        raise ValueError("y0 must be finite")
+    renorm_every, n_blocks = int(renorm_every), int(n_blocks)
+    if renorm_every < 1:
+        raise ValueError(f"renorm_every={renorm_every!r}: must be >= 1")
+    if n_blocks < 2:
+        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
+    m = n if n_vectors is None else int(n_vectors)
+    if not 1 <= m <= n:
+        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{n}")
+    _int.check_tolerances(rtol, atol)
+    horizon = t_transient + t_total
+    if dt is None:
+        h = _int.initial_step(rhs, y0, p, horizon, rtol, atol)
+    else:
+        h = float(dt)
+        budget.check_step(h, horizon)
+    if code == _int.RK4:
+        tau = renorm_every * h
+        n_ren = max(int(round(t_total / tau)), n_blocks)
+        budget.check_steps(t_transient + n_ren * tau, h, name="t_transient + t_total", per_step=1)
+    else:
+        tau = renorm_every * h if renorm_interval is None else float(renorm_interval)
+        if not (math.isfinite(tau) and tau > 0):
+            raise ValueError(f"renorm_interval={renorm_interval!r}: must be finite and > 0")
+        n_ren = max(int(round(t_total / tau)), n_blocks)
+    if renorm_interval is not None and code == _int.RK4:
+        renorm_every = max(1, int(round(float(renorm_interval) / h)))
+        tau = renorm_every * h
+        n_ren = max(int(round(t_total / tau)), n_blocks)
+    max_steps = budget.MAX_STEPS if max_steps is None else int(max_steps)
+    hmin = 1e-14 * max(horizon, 1e-300)
+    dt_info = f"dt = {h:.3g}" if code == _int.RK4 else f"rtol = {rtol:.3g}, atol = {atol:.3g}"
+    n_running = max(1, min(int(n_running), n_ren))
+    run = _new_run(y0, n, m, n_blocks, n_running, h)
+    _run_transient(rhs, jac, n, run, p, code, float(rtol), float(atol), hmin, float(limit), float(t_transient),
+                   max_steps, progress, label, dt_info)
+    t_tr_done = float(run.acc[ACC_T]) if code != _int.RK4 else int(round(t_transient / h)) * h
+    run.acc[ACC_T] = 0.0
+    _run_measurement(rhs, jac, n, m, run, p, code, float(rtol), float(atol), hmin, float(limit), float(tau), n_ren,
+                     n_blocks, max_steps, progress, label, dt_info)
+    summary = _summarise(run, n, m, n_blocks, rel_tol, label, dt_info, warn_sum_rule)
+    steps = int(run.acc[ACC_STEPS])
+    return LyapunovSpectrum(**summary, t_transient=t_tr_done, t_total=float(run.block_times.sum()), dt=h,
+                            renorm_every=renorm_every, n_blocks=n_blocks, steps=steps,
+                            final_state=run.z[:n].copy(), method=method, rtol=float(rtol), atol=float(atol),
+                            renorm_interval=float(tau), n_vectors=m)
+
+
+def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), dt: float | None = None, *,
+                      method: str | None = None, rtol: float | None = None, atol: float | None = None,
+                      renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20, y0=None,
+                      n_running: int = 200, rel_tol: float = 1e-4, n_vectors: int | None = None,
+                      progress: bool = False) -> LyapunovSpectrum:
     """Lyapunov spectrum of ``system`` (a :class:`~brakelib.dynamics.system.System` or
     a :class:`brakelib.Params`, i.e. the brake model of eqs. (1)-(5)).
 
-    ``t_transient`` discarded from ``y0`` (default: the system's start state, for the
-    brake :func:`brakelib.model.initial_state`), then ``t_total`` measured (s for the
-    brake; 1000 squeal periods of the fundamental model is ~1480 s). ``dt`` defaults
-    to the system's step (for the brake :func:`brakelib.model.default_dt`; RK4,
-    fixed). Exponents in 1/s (see the module docstring for units and the chaos test).
+    Horizons: seconds (the system's time unit) or :class:`~brakelib.dynamics.system.Periods`
+    counts of the system's time scale (the brake's squeal period): ``t_transient``
+    (default 200 periods) discarded from ``y0`` (default: the system's start state,
+    for the brake :func:`brakelib.model.initial_state`), then ``t_total`` (default
+    1000 periods) measured. ``method`` "dopri5" (adaptive; the default unless ``dt``
+    is given) with ``rtol``/``atol`` (default: the system's, see
+    :attr:`System.rtol`), or "rk4" with the fixed step ``dt`` (default the system's
+    step; for the brake :func:`brakelib.model.default_dt`, the stick-zone stability
+    limit). Adaptive runs start from the system's step and renormalise every
+    ``renorm_every`` system steps (``renorm_interval`` in s overrides). ``n_vectors``
+    = 1 computes lambda_1 alone. Exponents in 1/s (module docstring: units, chaos
+    test).
     """
     sys_ = as_system(system)
+    method = _method(method, dt)
     dt = sys_.dt if dt is None else float(dt)
     y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
     if y.shape != (sys_.n,):
         raise ValueError(f"y0={y0!r}: must be {sys_.n} numbers ({', '.join(sys_.state_names)})")
-    return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=t_transient, t_total=t_total, dt=dt,
-                                    renorm_every=renorm_every, n_blocks=n_blocks, limit=sys_.limit,
-                                    n_running=n_running, rel_tol=rel_tol, label=sys_.label)
+    if renorm_interval is None and method != "rk4":
+        renorm_interval = renorm_every * sys_.dt
+    return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=sys_.seconds(t_transient, "t_transient"),
+                                    t_total=sys_.seconds(t_total, "t_total"), dt=dt, method=method,
+                                    rtol=sys_.rtol if rtol is None else rtol, atol=sys_.atol if atol is None else atol,
+                                    renorm_every=renorm_every, renorm_interval=renorm_interval, n_blocks=n_blocks,
+                                    limit=sys_.limit, n_running=n_running, rel_tol=rel_tol, n_vectors=n_vectors,
+                                    progress=progress, label=sys_.label)
+
+
+def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), **kwargs) -> LyapunovSpectrum:
+    """lambda_1 alone (one tangent vector): :func:`lyapunov_spectrum` with
+    ``n_vectors=1``, about n times cheaper per step than the full spectrum. The
+    result's ``exponents`` has one entry; see :func:`lyapunov_spectrum`."""
+    return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)

@@ -18,7 +18,30 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["System", "as_system"]
+__all__ = ["System", "as_system", "Periods"]
+
+
+@dataclass(frozen=True)
+class Periods:
+    """A duration counted in periods of a system's :attr:`System.time_scale` (for the
+    brake: squeal periods). Every horizon argument of :mod:`brakelib.dynamics`
+    accepts either seconds (a plain number, the system's time unit) or
+    ``Periods(n)``; :meth:`System.seconds` converts. ``Periods(1000)`` of the
+    fundamental model is ~1434 s, of the real brake ~0.35 s."""
+
+    n: float
+
+    def __post_init__(self):
+        try:
+            v = float(self.n)
+        except (TypeError, ValueError):
+            raise ValueError(f"Periods({self.n!r}): must be a number >= 0") from None
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"Periods({self.n!r}): must be finite and >= 0")
+        object.__setattr__(self, "n", v)
+
+    def __str__(self) -> str:
+        return f"{self.n:g} periods"
 
 
 @dataclass(frozen=True)
@@ -32,7 +55,8 @@ class System:
     is declared divergent; ``state_names``: one name per coordinate (planes are named
     by them); ``plane_defaults``: default section values by coordinate name;
     ``equilibrium``: a fixed point if known (sections through it), else None;
-    ``label``: how messages name the system.
+    ``label``: how messages name the system; ``rtol``/``atol``: default tolerances of
+    the adaptive integrator (state units, scaled to the system).
     """
 
     rhs: Any
@@ -46,11 +70,25 @@ class System:
     plane_defaults: Mapping[str, float] = field(default_factory=dict)
     equilibrium: np.ndarray | None = None
     label: str = "system"
+    rtol: float = 1e-6
+    atol: float = 1e-9
 
     @property
     def n(self) -> int:
         """Dimension of the state."""
         return int(np.asarray(self.y0).size)
+
+    def seconds(self, value, name: str = "t") -> float:
+        """A horizon in the system's time unit: ``value`` seconds as is, or
+        :class:`Periods` times :attr:`time_scale`; a clear error otherwise."""
+        if isinstance(value, Periods):
+            return value.n * float(self.time_scale)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ValueError(f"{name}={value!r}: must be a number of seconds or Periods(n)")
+        v = float(value)
+        if not math.isfinite(v) or v < 0:
+            raise ValueError(f"{name}={value!r}: must be finite and >= 0 (s, or Periods(n))")
+        return v
 
     def plane_index(self, plane) -> tuple[int, str]:
         """Map a coordinate name or an index to (index, name), with a clear error."""

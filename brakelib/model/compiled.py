@@ -11,18 +11,25 @@ from __future__ import annotations
 from numba import njit
 
 from brakelib.dynamics import kernels
-from brakelib.dynamics.lyapunov import lyapunov_kernel
+from brakelib.dynamics.lyapunov import lyapunov_kernel, transient_kernel
 from brakelib.dynamics.poincare import poincare_kernel
 from brakelib.model import equations as _eq
 
 
 @njit(cache=True)
-def brake_lyapunov_kernel(z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks, limit, ws, J,
-                          block_sums_out, block_times_out, running_out, running_t_out, logs, trace_out):
+def brake_transient_kernel(y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps, ws, J, acc):
+    """:func:`brakelib.dynamics.lyapunov.transient_kernel` for eqs. (1)-(5)."""
+    return transient_kernel(_eq.rhs, _eq.jac, 4, y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps,
+                            ws, J, acc)
+
+
+@njit(cache=True)
+def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks, max_steps, ws, J,
+                          block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
     """:func:`brakelib.dynamics.lyapunov.lyapunov_kernel` for eqs. (1)-(5)."""
-    return lyapunov_kernel(_eq.rhs, _eq.jac, 4, z, p, h, n_transient_steps, n_steps, renorm_every, n_blocks,
-                           limit, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs,
-                           trace_out)
+    return lyapunov_kernel(_eq.rhs, _eq.jac, 4, m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren,
+                           n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out,
+                           logs, acc)
 
 
 @njit(cache=True)
@@ -34,4 +41,5 @@ def brake_poincare_kernel(z, p, h, method, rtol, atol, hmin, limit, t_transient,
 
 
 kernels.register("lyapunov", _eq.rhs, _eq.jac, brake_lyapunov_kernel)
+kernels.register("lyapunov_transient", _eq.rhs, _eq.jac, brake_transient_kernel)
 kernels.register("poincare", _eq.rhs, _eq.jac, brake_poincare_kernel)

@@ -32,7 +32,7 @@ _self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attr
 
 __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
            "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
-           "initial_state", "blowup_limit", "NSTATE"]
+           "initial_state", "blowup_limit", "NSTATE", "squeal_period", "default_atol", "RTOL"]
 
 NSTATE = 4
 # Layout of the packed parameter vector used by the kernels.
@@ -229,6 +229,34 @@ def stick_rate(params: Params) -> float:
     return params.mu_s * params.alpha_mu * params.N * math.cos(params.theta) ** 2 / (params.V * params.m_a)
 
 
+def squeal_period(params: Params) -> float:
+    """The brake's own time scale, s: 2 pi / Im(lambda) of the linearised mode with
+    the largest growth rate Re(lambda) > 0 (the squeal mode, eqs. (6)-(8)), or the
+    sprag period :func:`natural_period` where no oscillatory mode is unstable.
+    Horizons given as :class:`brakelib.dynamics.system.Periods` count this period
+    (fundamental model at mu_s = 0.85: 1.434 s; real brake: 0.35 ms)."""
+    try:
+        ev = np.linalg.eigvals(linearise(params).A)
+    except (ValueError, np.linalg.LinAlgError):
+        return natural_period(params)
+    unstable = ev[(ev.real > 0) & (np.abs(ev.imag) > 0)]
+    if unstable.size == 0 or not np.all(np.isfinite(ev)):
+        return natural_period(params)
+    lead = unstable[np.argmax(unstable.real)]
+    return float(2 * math.pi / abs(lead.imag))
+
+
+#: Default relative tolerance of the adaptive integrator for the brake.
+RTOL = 1e-6
+
+
+def default_atol(params: Params, rtol: float = RTOL) -> float:
+    """Absolute tolerance scaled to the brake: 1e-3 rtol times the smaller of the
+    static deflection N / k_a (m) and the velocity scale V (m/s), so that a
+    component near zero is held to the same relative accuracy in any brake."""
+    return 1e-3 * rtol * min(params.N / params.k_a, params.V)
+
+
 STEPS_PER_PERIOD = 1600
 
 
@@ -353,13 +381,14 @@ STATE_NAMES = ("y_a", "y_b", "v_a", "v_b")
 def brake_system(params: Params):
     """Eqs. (1)-(5) for ``params`` as a :class:`brakelib.dynamics.system.System`:
     the compiled rhs/jac, the packed parameters, Table 1's start state
-    (:func:`initial_state`), the default RK4 step (:func:`default_dt`), the sprag
-    period as time scale (s), the blow-up limit, the paper's plane y_b for a preset
-    and the static equilibrium."""
+    (:func:`initial_state`), the default RK4 step (:func:`default_dt`), the squeal
+    period as time scale (s, :func:`squeal_period`), the blow-up limit, the paper's
+    plane y_b for a preset, the static equilibrium and the adaptive tolerances
+    (:data:`RTOL`, :func:`default_atol`)."""
     from brakelib.dynamics.system import System
 
     plane = preset_default(params, "plane_y_b")
     return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
-                  time_scale=natural_period(params), limit=blowup_limit(params), state_names=STATE_NAMES,
+                  time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params), limit=blowup_limit(params), state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
                   label=f"{params.name}, mu_s={params.mu_s}")
