@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from brakelib.dynamics.poincare import default_plane_value, poincare_section
-from brakelib.dynamics.system import as_system
+from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
            "param_setter", "SWEEP_PARAMS"]
@@ -112,20 +112,23 @@ class BifurcationDiagram:
         return xs, ys
 
 
-def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, direction=1, t_transient=300.0,
-                      n_points=128, dt=None, y0=None, K=64, tol=1e-3, lyapunov=False, lyap_t_total=1000.0,
-                      lyap_kwargs=None) -> BifurcationPoint:
-    """Section, period, label (and optionally lambda_1) of one parameter set."""
+def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, direction=1,
+                      t_transient=Periods(200), n_points=128, dt=None, y0=None, K=64, tol=1e-3, lyapunov=False,
+                      lyap_t_total=Periods(700), lyap_kwargs=None, method=None, rtol=None,
+                      atol=None) -> BifurcationPoint:
+    """Section, period, label (and optionally lambda_1, one tangent vector, over
+    ``lyap_t_total``: s or :class:`~brakelib.dynamics.system.Periods`) of one
+    parameter set. ``method``/``dt``/``rtol``/``atol`` as :func:`poincare_section`."""
     sec = poincare_section(params, plane, plane_value, direction, t_transient=t_transient, n_points=n_points,
-                           dt=dt, y0=y0)
+                           dt=dt, y0=y0, method=method, rtol=rtol, atol=atol)
     per = estimate_period(sec.points, sec.index, K=K, tol=tol)
     lam, err = math.nan, math.nan
     chaotic = None
     if lyapunov:
         from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
-        r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state,
-                              **(lyap_kwargs or {}))
+        kw = {"n_vectors": 1, "method": method, "rtol": rtol, "atol": atol, **(lyap_kwargs or {})}
+        r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state, **kw)
         lam, err, chaotic = r.lambda1, float(r.stderr[0]), r.chaotic
     if per == -2:
         label = "transient"
@@ -141,13 +144,21 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
                             label=label, lambda1=lam, lambda1_stderr=err, final_state=sec.final_state)
 
 
-def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, direction=1, t_transient=300.0,
-                        n_points=128, dt=None, K=64, tol=1e-3, lyapunov=False, lyap_t_total=1000.0,
-                        continuation=False, t_transient_continued=None, progress=False) -> BifurcationDiagram:
+def _quarter(t):
+    return Periods(t.n / 4) if isinstance(t, Periods) else t / 4
+
+
+def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, direction=1,
+                        t_transient=Periods(200), n_points=128, dt=None, K=64, tol=1e-3, lyapunov=False,
+                        lyap_t_total=Periods(700), continuation=False, t_transient_continued=None, progress=False,
+                        method=None, rtol=None, atol=None) -> BifurcationDiagram:
     """Sweep ``param`` (name, see :func:`param_setter`, or callable (base, v) -> Params)
     over ``values``. With ``continuation`` each value starts from the previous value's
     final state (after the first, the transient is ``t_transient_continued``,
     default t_transient / 4) instead of :func:`brakelib.model.initial_state`.
+    Horizons in s or :class:`~brakelib.dynamics.system.Periods` (of each point's
+    squeal period); ``method`` (default adaptive "dopri5" unless ``dt`` is given),
+    ``rtol``/``atol`` as :func:`poincare_section`; ``progress`` shows a tqdm bar.
     For parallel sweeps without continuation use :func:`brakelib.sweep.sweep` with
     :func:`bifurcation_point`."""
     setter = param_setter(param)
@@ -165,10 +176,10 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
     for i, v in enumerate(it):
         prm = setter(base, float(v))
         ttr = t_transient if (not continuation or i == 0) else (
-            t_transient / 4 if t_transient_continued is None else t_transient_continued)
+            _quarter(t_transient) if t_transient_continued is None else t_transient_continued)
         bp = bifurcation_point(prm, v, plane=plane, plane_value=plane_value, direction=direction, t_transient=ttr,
                                n_points=n_points, dt=dt, y0=y0 if continuation else None, K=K, tol=tol,
-                               lyapunov=lyapunov, lyap_t_total=lyap_t_total)
+                               lyapunov=lyapunov, lyap_t_total=lyap_t_total, method=method, rtol=rtol, atol=atol)
         if pv is None:
             pv = default_plane_value(prm, pname)
         if continuation:

@@ -48,13 +48,13 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
 from brakelib.dynamics.system import Periods, as_system
 
-__all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_spectrum_system",
+__all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_batch", "lyapunov_spectrum_system",
            "lyapunov_kernel", "transient_kernel",
            "kaplan_yorke", "gram_schmidt"]
 
@@ -604,3 +604,98 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
     ``n_vectors=1``, about n times cheaper per step than the full spectrum. The
     result's ``exponents`` has one entry; see :func:`lyapunov_spectrum`."""
     return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)
+
+
+@njit(cache=False, parallel=True)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks,
+                          max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
+    """One compiled call over a batch of parameter points (numba ``prange``): point
+    i runs :func:`transient_kernel` over t_tr[i] then :func:`lyapunov_kernel` over
+    n_ren[i] intervals of tau[i], on its own rows of every array (Z (B, n + n m), P
+    (B, npar), WS (B, 10, dim), JJ (B, n, n), BS (B, n_blocks, m), BT (B, n_blocks),
+    RUN (B, R, m), RUNT (B, R), LOGS (B, m), ACC (B, ACC_SIZE), STATUS (B,)). The same
+    arithmetic as the serial calls, so the results are identical."""
+    for i in prange(Z.shape[0]):
+        z = Z[i]
+        y = z[:n]
+        _int.init_workspace(rhs, jac, n, 0, y, P[i], WS[i], JJ[i])
+        st = _int.OK
+        if t_tr[i] > 0.0:
+            st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol, hmin[i], limit[i], t_tr[i], t_tr[i],
+                                  max_steps, WS[i], JJ[i], ACC[i])
+        if st == _int.OK:
+            ACC[i, ACC_T] = 0.0
+            reset_tangent(z, n, m)
+            _int.init_workspace(rhs, jac, n, m, z, P[i], WS[i], JJ[i])
+            st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol, hmin[i], limit[i], tau[i], 0,
+                                 n_ren[i], n_ren[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i], RUNT[i],
+                                 LOGS[i], ACC[i])
+        STATUS[i] = st
+
+
+def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, n_vectors: int = 1,
+                   rtol: float | None = None, atol: float | None = None, renorm_every: int = 10,
+                   n_blocks: int = 20, n_running: int = 50, rel_tol: float = 1e-4, y0s=None,
+                   raise_on_divergence: bool = False) -> list:
+    """Adaptive lambda_1 (``n_vectors`` = 1, default) or spectra of many parameter
+    points of one model in ONE compiled call, parallel over the points (numba
+    ``prange``, threads: set ``NUMBA_NUM_THREADS``). ``systems``: Systems or Params
+    sharing rhs/jac (e.g. a grid of brakes); horizons in s or
+    :class:`~brakelib.dynamics.system.Periods` of each point's own time scale.
+    Returns one :class:`LyapunovSpectrum` per point (identical to
+    ``lyapunov_spectrum(s, t_transient, t_total, n_vectors=n_vectors, ...)``), or
+    None for a point whose trajectory diverged (unless ``raise_on_divergence``)."""
+    from brakelib.dynamics import budget
+
+    syss = [as_system(s) for s in systems]
+    if not syss:
+        return []
+    s0 = syss[0]
+    if any(s.rhs is not s0.rhs or s.jac is not s0.jac for s in syss):
+        raise ValueError("lyapunov_batch: every system must share one rhs/jac (one model, many parameters)")
+    n, B = s0.n, len(syss)
+    m = int(n_vectors)
+    if not 1 <= m <= n:
+        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{n}")
+    if int(n_blocks) < 2:
+        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
+    rt = s0.rtol if rtol is None else rtol
+    at = s0.atol if atol is None else atol
+    _int.check_tolerances(rt, at)
+    t_tr = np.array([s.seconds(t_transient, "t_transient") for s in syss])
+    t_to = np.array([s.seconds(t_total, "t_total") for s in syss])
+    if np.any(t_to <= 0):
+        raise ValueError(f"t_total={t_total!r}: must be > 0")
+    tau = np.array([renorm_every * s.dt for s in syss])
+    n_ren = np.maximum(np.round(t_to / tau).astype(np.int64), int(n_blocks))
+    R = max(1, min(int(n_running), int(n_ren.min())))
+    runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, int(n_blocks), R, s.dt)
+            for i, s in enumerate(syss)]
+    Z = np.stack([r.z for r in runs])
+    WS = np.stack([r.ws for r in runs])
+    JJ = np.stack([r.J for r in runs])
+    BS, BT = np.zeros((B, int(n_blocks), m)), np.zeros((B, int(n_blocks)))
+    RUN, RUNT, LOGS = np.zeros((B, R, m)), np.zeros((B, R)), np.zeros((B, m))
+    ACC = np.stack([r.acc for r in runs])
+    STATUS = np.zeros(B, dtype=np.int64)
+    Pm = np.stack([np.ascontiguousarray(s.p, dtype=float) for s in syss])
+    hmin = 1e-14 * np.maximum(t_tr + t_to, 1e-300)
+    limit = np.array([float(s.limit) for s in syss])
+    kern = _kernels.kernel("lyapunov_batch", lyapunov_batch_kernel, s0.rhs, s0.jac, n)
+    kern(m, Z, Pm, _int.DOPRI5, float(rt), float(at), hmin, limit, t_tr, tau, n_ren, int(n_blocks), budget.MAX_STEPS,
+         WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
+    out = []
+    for i, s in enumerate(syss):
+        run = _Run(z=Z[i], ws=WS[i], J=JJ[i], block_sums=BS[i], block_times=BT[i], running=RUN[i], running_t=RUNT[i],
+                   logs=LOGS[i], acc=ACC[i])
+        if STATUS[i] != _int.OK:
+            if raise_on_divergence or STATUS[i] != _int.DIVERGED:
+                _fail(s.label, int(STATUS[i]), run, "batch", f"rtol = {rt:.3g}")
+            out.append(None)
+            continue
+        summary = _summarise(run, n, m, int(n_blocks), rel_tol, s.label, f"rtol = {rt:.3g}")
+        out.append(LyapunovSpectrum(**summary, t_transient=float(t_tr[i]), t_total=float(BT[i].sum()), dt=s.dt,
+                                    renorm_every=int(renorm_every), n_blocks=int(n_blocks), steps=int(ACC[i, ACC_STEPS]),
+                                    final_state=Z[i, :n].copy(), method="dopri5", rtol=float(rt), atol=float(at),
+                                    renorm_interval=float(tau[i]), n_vectors=m))
+    return out

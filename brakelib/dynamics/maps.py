@@ -44,10 +44,12 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
     while every Lyapunov exponent is negative, i.e. a slow decay onto the equilibrium:
     a motion on a cycle, torus or strange attractor has a zero exponent), 0 aperiodic
     (the paper's "non-closed limit cycle", its criterion for the onset of chaos in
-    section 3.3). ``sum_rule_ok`` is
-    False where the spectrum's sum missed the mean Jacobian trace by more than 1% (the
-    step under-resolves the fastest contraction; lambda_1 is much less affected), so a
-    map reports such points instead of printing a warning for each.
+    section 3.3). The spectrum is lambda_1 alone (one tangent vector, adaptive) unless
+    a fixed RK4 step ``dt`` is given (then the full spectrum, as before). ``sum_rule_ok``
+    is False where a full spectrum's sum missed the mean Jacobian trace by more than 1%
+    (the step under-resolves the fastest contraction; lambda_1 is much less affected),
+    so a map reports such points instead of printing a warning for each; the
+    lambda_1-only path has no sum rule and reports True.
 
     A trajectory that escapes to infinity (possible in the bilateral-contact model when
     the static load N is small: the tensile contact force reverses the friction and
@@ -61,7 +63,8 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
             warnings.simplefilter("always", RuntimeWarning)
             sec = poincare_section(prm, "y_b", float(equilibrium(prm).y[1]), 0, t_transient=t_transient,
                                    n_points=n_points, dt=dt)
-            spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=t_total, dt=dt, y0=sec.final_state)
+            spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=t_total, dt=dt, y0=sec.final_state,
+                                     n_vectors=1 if dt is None else None)
     except RuntimeError as e:
         if "diverged" not in str(e):
             raise

@@ -20,6 +20,7 @@ import numpy as np
 
 from brakelib.dynamics.bifurcation import param_setter
 from brakelib.dynamics.lyapunov import lyapunov_spectrum
+from brakelib.dynamics.system import Periods
 
 __all__ = ["Onset", "chaos_onset"]
 
@@ -49,13 +50,20 @@ class Onset:
 
 
 def chaos_onset(base, param="mu_s", lo: float = 0.6, hi: float = 0.9, *, chaos_above: bool = True,
-                n_coarse: int = 7, tol: float = 0.005, t_transient: float = 300.0, t_total: float = 1000.0,
-                dt=None, lyap_kwargs=None, evaluate=None) -> Onset:
+                n_coarse: int = 7, tol: float = 0.005, t_transient=Periods(200), t_total=Periods(700),
+                dt=None, lyap_kwargs=None, evaluate=None, method=None, rtol=None, atol=None,
+                progress: bool = False) -> Onset:
     """Chaos onset in ``param`` over [lo, hi] (see module docstring).
 
     ``chaos_above`` True: chaos for values above the onset (mu_s); False: below it
     (damping scale of the real brake: the onset is the largest chaotic scale).
     ``evaluate`` (optional) replaces the spectrum: value -> (lambda1, stderr, chaotic).
+    Each evaluation is lambda_1 alone (one tangent vector,
+    :func:`brakelib.dynamics.lyapunov.lyapunov_exponent1`) over ``t_transient`` +
+    ``t_total`` (s or :class:`~brakelib.dynamics.system.Periods` of each point's
+    squeal period); ``method``/``dt``/``rtol``/``atol`` as
+    :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`; ``progress`` shows a tqdm
+    bar of evaluations.
     """
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"range [{lo}, {hi}]: need lo < hi")
@@ -66,16 +74,33 @@ def chaos_onset(base, param="mu_s", lo: float = 0.6, hi: float = 0.9, *, chaos_a
     setter = param_setter(param)
     name = param if isinstance(param, str) else "param"
     log: dict[float, tuple[float, float, bool]] = {}
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(desc=f"onset {name}", unit="point")
+    kw = {"n_vectors": 1, "method": method, "rtol": rtol, "atol": atol, **(lyap_kwargs or {})}
 
     def ev(v: float):
         if v not in log:
             if evaluate is not None:
                 log[v] = tuple(evaluate(v))
             else:
-                r = lyapunov_spectrum(setter(base, v), t_transient=t_transient, t_total=t_total, dt=dt,
-                                      **(lyap_kwargs or {}))
+                r = lyapunov_spectrum(setter(base, v), t_transient=t_transient, t_total=t_total, dt=dt, **kw)
                 log[v] = (r.lambda1, float(r.stderr[0]), r.chaotic)
+            if bar is not None:
+                bar.update(1)
         return log[v][2]
+
+    try:
+        return _search(ev, name, lo, hi, n_coarse, chaos_above, tol, log)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _search(ev, name, lo, hi, n_coarse, chaos_above, tol, log) -> Onset:
+    """Coarse scan from the non-chaotic end, then bisection of the first bracket."""
 
     grid = np.linspace(lo, hi, int(n_coarse))
     if not chaos_above:

@@ -3,12 +3,13 @@ fundamental model, y_b = 0 for the real brake).
 
 A crossing is detected when the plane coordinate changes sign relative to ``value``
 over one integrator step (``direction`` +1: from below to above, -1: from above to
-below, 0: both). It is then located inside the step on the cubic Hermite interpolant
-built from the step's end points and derivatives (``ws[8]``, ``ws[9]`` old state and
-derivative, ``z``, ``ws[0]`` new; :func:`brakelib.integrate.hermite_between`) by
-bisection to 1e-13 of the step (about 1e-13 h), no extra right-hand-side calls. The
-Hermite interpolant is O(h^4) accurate, matching RK4. The returned points have the
-plane coordinate set to exactly ``value``.
+below, 0: both). It is then located inside the step by bisection to 1e-13 of the
+step on the step's interpolant, with no extra right-hand-side calls: the adaptive
+method's (default "dopri5", tolerances ``rtol``/``atol``) 4th-order dense output
+(:func:`brakelib.dynamics.integrate.dopri_dense`), or for fixed-step RK4 the cubic
+Hermite interpolant of the step's end points and derivatives
+(:func:`brakelib.dynamics.integrate.hermite_between`), O(h^4) like RK4. The returned
+points have the plane coordinate set to exactly ``value``.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
-from brakelib.dynamics.system import as_system
+from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "default_plane_value"]
 
@@ -30,22 +31,34 @@ MAX_POINTS = 200_000
 
 
 @njit(cache=True, inline="always")
-def _g(ws, z, k, h, s, value):
-    return _int.hermite_between(ws[8, k], ws[9, k], z[k], ws[0, k], h, s) - value
+def _interp(ws, z, i, h, s, method):
+    """Component i at the fraction s of the last step: DOPRI5's 4th-order dense
+    output, or for RK4 the cubic Hermite interpolant of the step's end points."""
+    if method == _int.RK4:
+        return _int.hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h, s)
+    return _int.dopri_dense(ws, i, h, s)
+
+
+@njit(cache=True, inline="always")
+def _g(ws, z, k, h, s, value, method):
+    return _interp(ws, z, k, h, s, method) - value
 
 
 @njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
 def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value,
-                    direction, pts_out, t_out, ws, J):
+                    direction, max_steps, pts_out, t_out, ws, J):
     """Integrate z (length n, state only) from t = 0 to at most ``t_max`` and record
     crossings of z[k] = value after ``t_transient`` into ``pts_out`` (rows, n columns)
-    and ``t_out``, until pts_out is full. Returns (status, n_points, t_end, steps)."""
+    and ``t_out``, until pts_out is full or ``max_steps`` steps. Returns (status,
+    n_points, t_end, steps)."""
     _int.init_workspace(rhs, jac, n, 0, z, p, ws, J)
     npts = 0
     cap = pts_out.shape[0]
     t = 0.0
     steps = 0
     while t < t_max and npts < cap:
+        if steps >= max_steps:
+            return _int.STEP_LIMIT, npts, t, steps
         h_taken, h_next = _int.advance(rhs, jac, n, 0, z, p, h, method, rtol, atol, hmin, ws, J)
         if h_taken < 0:
             return _int.STEP_UNDERFLOW, npts, t, steps
@@ -64,7 +77,7 @@ def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_tra
                 hi = 1.0
                 while hi - lo > S_TOL:
                     mid = 0.5 * (lo + hi)
-                    gm = _g(ws, z, k, h_taken, mid, value)
+                    gm = _g(ws, z, k, h_taken, mid, value, method)
                     if (gm < 0.0) == (g0 < 0.0) and gm != 0.0:
                         lo = mid
                     else:
@@ -73,7 +86,7 @@ def poincare_kernel(rhs, jac, n, z, p, h, method, rtol, atol, hmin, limit, t_tra
                 tc = t + s * h_taken
                 if tc >= t_transient:
                     for i in range(n):
-                        pts_out[npts, i] = _int.hermite_between(ws[8, i], ws[9, i], z[i], ws[0, i], h_taken, s)
+                        pts_out[npts, i] = _interp(ws, z, i, h_taken, s, method)
                     pts_out[npts, k] = value
                     t_out[npts] = tc
                     npts += 1
@@ -111,40 +124,54 @@ class PoincareSection:
 
 def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direction: int = 1,
                             t_transient: float = 0.0, n_points: int | None = None, t_total: float | None = None,
-                            dt: float, method: str = "rk4", rtol: float = 1e-9, atol: float = 1e-12,
-                            limit: float = math.inf, plane_name: str | None = None,
-                            label: str = "system") -> PoincareSection:
-    """Poincare section of any compiled system (see :func:`poincare_section`)."""
+                            dt: float | None = None, method: str | None = None, rtol: float = 1e-9,
+                            atol: float = 1e-12, limit: float = math.inf, plane_name: str | None = None,
+                            label: str = "system", max_steps: int | None = None) -> PoincareSection:
+    """Poincare section of any compiled system (see :func:`poincare_section`);
+    ``method`` defaults to "rk4" when ``dt`` is given, else "dopri5" (``dt`` then is
+    the first trial step)."""
+    from brakelib.dynamics import budget
+
     y = np.array(y0, dtype=float).ravel()
     n = y.size
     if direction not in (-1, 0, 1):
         raise ValueError(f"direction={direction!r}: must be +1, -1 or 0 (both)")
     if not 0 <= index < n:
         raise ValueError(f"index={index!r}: must be in 0..{n - 1}")
+    if not math.isfinite(value):
+        raise ValueError(f"value={value!r}: the plane must be a finite number")
     if n_points is None and t_total is None:
         raise ValueError("give n_points or t_total")
     if n_points is not None and int(n_points) < 1:
         raise ValueError(f"n_points={n_points!r}: must be >= 1")
-    if t_total is not None and not t_total > 0:
-        raise ValueError(f"t_total={t_total!r}: must be > 0")
-    if not (dt > 0 and math.isfinite(dt)):
-        raise ValueError(f"dt={dt!r}: must be > 0")
-    if not t_transient >= 0:
-        raise ValueError(f"t_transient={t_transient!r}: must be >= 0")
+    if t_total is not None and not (t_total > 0 and math.isfinite(t_total)):
+        raise ValueError(f"t_total={t_total!r}: must be finite and > 0")
+    if not (t_transient >= 0 and math.isfinite(t_transient)):
+        raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
+    method = "rk4" if (method is None and dt is not None) else (method or "dopri5")
     code = _int.method_code(method)
+    _int.check_tolerances(rtol, atol)
     t_max = t_transient + (t_total if t_total is not None else math.inf)
+    pa = np.ascontiguousarray(p, dtype=float)
+    t_ref = t_max if math.isfinite(t_max) else max(t_transient, 1.0)
+    if dt is None:
+        dt = _int.initial_step(rhs, y, pa, t_ref, rtol, atol)
+    dt = float(dt)
+    budget.check_step(dt, t_ref)
+    if code == _int.RK4 and math.isfinite(t_max):
+        budget.check_steps(t_max, dt, name="t_transient + t_total")
     if n_points is None:
         cap = int(min(t_total / dt / 2 + 16, MAX_POINTS))
     else:
-        cap = int(n_points)
+        cap = budget.check_samples(int(n_points), n, name="n_points")
     ws, J = _int.new_workspace(n, 0)
     pts = np.empty((cap, n))
     ts = np.empty(cap)
-    hmin = 1e-14 * max(t_max if math.isfinite(t_max) else 1.0, 1.0)
-    pa = np.ascontiguousarray(p, dtype=float)
+    hmin = 1e-14 * max(t_ref, 1.0)
     kern = _kernels.kernel("poincare", poincare_kernel, rhs, jac, n)
-    status, npts, t_end, steps = kern(y, pa, float(dt), code, rtol, atol, hmin, float(limit), float(t_transient),
-                                      float(t_max), int(index), float(value), int(direction), pts, ts, ws, J)
+    status, npts, t_end, steps = kern(y, pa, dt, code, float(rtol), float(atol), hmin, float(limit),
+                                      float(t_transient), float(t_max), int(index), float(value), int(direction),
+                                      budget.MAX_STEPS if max_steps is None else int(max_steps), pts, ts, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"poincare_section({label}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
     return PoincareSection(points=pts[:npts].copy(), times=ts[:npts].copy(), index=int(index),
@@ -166,9 +193,9 @@ def default_plane_value(system, plane="y_b") -> float:
 
 
 def poincare_section(system, plane="y_b", value: float | None = None, direction: int = 1, *,
-                     t_transient: float = 300.0, n_points: int | None = 200, t_total: float | None = None,
-                     dt: float | None = None, method: str = "rk4", y0=None, rtol: float = 1e-9,
-                     atol: float = 1e-12) -> PoincareSection:
+                     t_transient=Periods(200), n_points: int | None = 200, t_total=None,
+                     dt: float | None = None, method: str | None = None, y0=None, rtol: float | None = None,
+                     atol: float | None = None) -> PoincareSection:
     """Poincare section of ``system`` (a System or the brake's :class:`brakelib.Params`)
     on ``plane`` = ``value``.
 
@@ -176,19 +203,27 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
     index; ``value`` defaults to the system's plane default (the paper's y_b: 0.6 m
     fundamental, 0 real brake) and must be given otherwise (m or m/s).
     ``direction`` +1 (increasing), -1 (decreasing) or 0 (both). After
-    ``t_transient`` s, collects ``n_points`` crossings (stopping also at ``t_total``
-    s after the transient if given; with n_points=None all crossings in
+    ``t_transient`` (s, or :class:`~brakelib.dynamics.system.Periods` of the squeal
+    period; default 200 periods), collects ``n_points`` crossings (stopping also at
+    ``t_total`` after the transient if given; with n_points=None all crossings in
     ``t_total``). If n_points is given without t_total, the time is capped at 20
-    natural periods per point. ``dt``/``method`` as :func:`brakelib.model.simulate`.
+    periods per point. ``method`` "dopri5" (adaptive, the default unless ``dt`` is
+    given; ``rtol``/``atol`` default to the system's) or "rk4" (fixed step ``dt``,
+    default the system's step).
     """
     sys_ = as_system(system)
     k, name = sys_.plane_index(plane)
     value = default_plane_value(sys_, name) if value is None else value
+    method = "rk4" if (method is None and dt is not None) else (method or "dopri5")
     dt = sys_.dt if dt is None else float(dt)
     y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
+    t_transient = sys_.seconds(t_transient, "t_transient")
     if t_total is None and n_points is not None:
         t_total = 20.0 * sys_.time_scale * int(n_points)
+    elif t_total is not None:
+        t_total = sys_.seconds(t_total, "t_total")
     return poincare_section_system(sys_.rhs, sys_.jac, y, sys_.p, index=k, value=float(value),
                                    direction=direction, t_transient=t_transient, n_points=n_points,
-                                   t_total=t_total, dt=dt, method=method, rtol=rtol, atol=atol,
+                                   t_total=t_total, dt=dt, method=method,
+                                   rtol=sys_.rtol if rtol is None else rtol, atol=sys_.atol if atol is None else atol,
                                    limit=sys_.limit, plane_name=name, label=sys_.label)

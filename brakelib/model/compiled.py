@@ -11,7 +11,7 @@ from __future__ import annotations
 from numba import njit
 
 from brakelib.dynamics import kernels
-from brakelib.dynamics.lyapunov import lyapunov_kernel, transient_kernel
+from brakelib.dynamics.lyapunov import lyapunov_batch_kernel, lyapunov_kernel, transient_kernel
 from brakelib.dynamics.poincare import poincare_kernel
 from brakelib.model import equations as _eq
 
@@ -32,14 +32,23 @@ def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1,
                            logs, acc)
 
 
+@njit(cache=True, parallel=True)
+def brake_lyapunov_batch_kernel(m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks, max_steps, WS,
+                                JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
+    """:func:`brakelib.dynamics.lyapunov.lyapunov_batch_kernel` for eqs. (1)-(5)."""
+    lyapunov_batch_kernel(_eq.rhs, _eq.jac, 4, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks,
+                          max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
+
+
 @njit(cache=True)
 def brake_poincare_kernel(z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max, k, value, direction,
-                          pts_out, t_out, ws, J):
+                          max_steps, pts_out, t_out, ws, J):
     """:func:`brakelib.dynamics.poincare.poincare_kernel` for eqs. (1)-(5)."""
     return poincare_kernel(_eq.rhs, _eq.jac, 4, z, p, h, method, rtol, atol, hmin, limit, t_transient, t_max,
-                           k, value, direction, pts_out, t_out, ws, J)
+                           k, value, direction, max_steps, pts_out, t_out, ws, J)
 
 
 kernels.register("lyapunov", _eq.rhs, _eq.jac, brake_lyapunov_kernel)
 kernels.register("lyapunov_transient", _eq.rhs, _eq.jac, brake_transient_kernel)
+kernels.register("lyapunov_batch", _eq.rhs, _eq.jac, brake_lyapunov_batch_kernel)
 kernels.register("poincare", _eq.rhs, _eq.jac, brake_poincare_kernel)
