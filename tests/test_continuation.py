@@ -114,11 +114,11 @@ def test_period_doublings_agree_with_the_brute_force_section(cascade):
     b2 = brs[1]
     k = int(np.argmin(np.abs(b2.values - mid)))
     sec = poincare_section(base.replace(mu_s=float(b2.values[k])).as_system(), "v_a", 0.0, 1, t_transient=200.0,
-                           n_points=64, y0=b2.points[k].state)
+                           n_points=64, y0=b2.points[k].state, rtol=1e-10, atol=1e-13)
     assert estimate_period(sec.points, 2) == 2
     j = int(np.argmin(np.abs(brs[0].values - (p1 - 0.02))))
     below = poincare_section(base.replace(mu_s=float(brs[0].values[j])).as_system(), "v_a", 0.0, 1,
-                             t_transient=200.0, n_points=64, y0=brs[0].points[j].state)
+                             t_transient=200.0, n_points=64, y0=brs[0].points[j].state, rtol=1e-10, atol=1e-13)
     assert estimate_period(below.points, 2) == 1
 
 

@@ -334,8 +334,8 @@ class _Engine:
             u, lam = self.unw(w)
             try:
                 R, J, Jl, info = self.pb.evaluate(u, lam)
-            except RuntimeError:
-                return None
+            except (RuntimeError, ValueError, np.linalg.LinAlgError):
+                return None  # left the family's domain or the orbit was lost: the caller shortens the step
             Js = self.scaled_jac(J, Jl)
             Rs = R / self.su
             g = t @ (w - w_ref) - sigma
@@ -350,8 +350,8 @@ class _Engine:
             except np.linalg.LinAlgError:
                 return None
             step = float(np.max(np.abs(dw)))
-            if step > 0.5:
-                dw *= 0.5 / step
+            if step > 0.2:
+                dw *= 0.2 / step
             w = w + dw
         return None
 
@@ -373,6 +373,9 @@ class _Engine:
             out = None
             while out is None:
                 out = self.correct(w + ds * t, t)
+                if out is not None and (self.tangent(out[1], t) @ t < 0.9 or
+                                        np.linalg.norm(out[0] - (w + ds * t)) > 0.5 * ds):
+                    out = None  # jumped along the branch or turned sharply: shorten the step
                 if out is None:
                     ds *= 0.5
                     if ds < st.ds_min:

@@ -122,7 +122,7 @@ class OrbitSettings:
 
     ``method`` "dopri5" (adaptive, ``rtol``/``atol``; default) or "rk4" (fixed step
     ``dt``, default the system's); ``atol`` None scales with the system
-    (``rtol`` times the largest |y| at the start point, floored at ``rtol``);
+    (default: the system's ``atol`` scaled by ``rtol / system.rtol``);
     ``tol`` the Newton tolerance on the scaled residual (each coordinate divided by
     its extent over the orbit); ``max_iter`` Newton iterations; ``t_max_factor``:
     a segment is abandoned after this many system time scales per crossing.
@@ -165,10 +165,16 @@ class SegmentFlow:
     steps: int
 
 
-def _atol(settings: OrbitSettings, y: np.ndarray) -> float:
+def _system_atol(sys_: System, rtol: float) -> float:
+    """The system's absolute tolerance scaled to ``rtol`` (the brake's scales with
+    its static deflection and sliding velocity)."""
+    return float(sys_.atol) * rtol / float(sys_.rtol)
+
+
+def _atol(settings: OrbitSettings, y: np.ndarray, sys_: System) -> float:
     if settings.atol is not None:
         return float(settings.atol)
-    return settings.rtol * max(float(np.max(np.abs(y))), 1.0e-300) if np.any(y) else settings.rtol
+    return _system_atol(sys_, settings.rtol)
 
 
 def section_flow(system, y0, index: int, value: float, direction: int = 1, crossings: int = 1, *,
@@ -197,7 +203,7 @@ def section_flow(system, y0, index: int, value: float, direction: int = 1, cross
     h = (sys_.dt if st.dt is None else st.dt) if code == _int.RK4 else sys_.time_scale * 1e-3
     t_max = st.t_max_factor * sys_.time_scale * crossings
     hmin = 1e-14 * sys_.time_scale
-    atol = _atol(st, y if atol_ref is None else atol_ref)
+    atol = _atol(st, y if atol_ref is None else atol_ref, sys_)
     kern = _kernels.kernel("section_flow", section_flow_kernel, sys_.rhs, sys_.jac, n)
     status, t, steps, _ = kern(m, z, pa, float(h), code, st.rtol, atol, hmin, float(sys_.limit), float(t_max),
                                int(index), float(value), int(direction), int(crossings), ws, J, ext)
@@ -472,7 +478,10 @@ def orbit_from_simulation(system, plane, value: float | None = None, direction: 
     k, name = sys_.plane_index(plane)
     value = default_plane_value(sys_, name) if value is None else float(value)
     t_tr = 200.0 * sys_.time_scale if t_transient is None else float(t_transient)
-    sec = poincare_section(sys_, k, value, direction, t_transient=t_tr, n_points=n_points, y0=y0)
+    st = settings or OrbitSettings()
+    # tight tolerances: the period estimate clusters points to 1e-3 of their spread
+    sec = poincare_section(sys_, k, value, direction, t_transient=t_tr, n_points=n_points, y0=y0, method="dopri5",
+                           rtol=1e-10, atol=_system_atol(sys_, 1e-10))
     N = estimate_period(sec.points, k, K=min(n_points, 2 * max_crossings), tol=tol)
     if N < 1:
         raise RuntimeError(f"orbit_from_simulation({sys_.label}): the motion after the transient is not periodic "
