@@ -8,5 +8,6 @@ chapters:
   - file: book/criteria
   - file: book/fundamental
   - file: book/real_brake
+  - file: book/bifurcation_analysis
   - file: book/suppression
   - file: book/report

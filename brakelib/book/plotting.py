@@ -289,3 +289,61 @@ def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     return fig
+
+
+def continuation_branches(branches, diagram=None, coord: str = "y_a", xlabel: str = "mu_s", special=(),
+                          title: str = "", ax=None):
+    """Continued branches over a parameter (:mod:`brakelib.dynamics.continuation`):
+    each periodic branch's section points (coordinate ``coord``), stable solid,
+    unstable dashed, equilibria in grey, over the brute-force Poincare diagram
+    ``diagram`` (same plane) if given; ``special`` points marked and labelled."""
+    i = STATE_NAMES.index(coord)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.0, 4.4))
+    else:
+        fig = ax.figure
+    if diagram is not None:
+        xs, ys = diagram.scatter(i)
+        ax.plot(xs, ys, ".", ms=1.2, color="0.6", alpha=0.6, label="brute force (simulation)")
+    for b_i, br in enumerate(branches):
+        v = br.values
+        color = "0.3" if br.kind == "equilibrium" else f"C{b_i % 10}"
+        S = br.points[0].orbit.points.shape[0] if br.kind == "periodic" else 1
+        stab = br.stable
+        for s in range(S):
+            y = np.array([p.state[i] if br.kind == "equilibrium" else p.orbit.points[s, i] for p in br.points])
+            for flag, ls in ((True, "-"), (False, "--")):
+                # join each run to its neighbour so that the line is continuous at stability changes
+                m = stab == flag
+                m2 = m | np.roll(m, 1) | np.roll(m, -1)
+                yy = np.where(m2, y, np.nan)
+                lab = None
+                if s == 0 and flag:
+                    lab = "equilibrium" if br.kind == "equilibrium" else f"{br.crossings}-crossing cycle"
+                ax.plot(v, yy, ls, color=color, lw=1.2 if flag else 0.9, label=lab)
+    for sp in special:
+        y = sp.state[i] if sp.state is not None else np.nan
+        ax.plot([sp.value], [y], "o", ms=4, mfc="none", color="k")
+        ax.annotate(sp.type, (sp.value, y), textcoords="offset points", xytext=(3, 4), fontsize=7)
+    ax.set_xlabel(label(xlabel))
+    ax.set_ylabel(label(coord) + " on the section")
+    ax.set_title(title)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def orbits_in_phase_plane(background, orbits, labels, x: str = "y_a", y: str = "v_a", title: str = ""):
+    """Periodic orbits (each an (N, 4) state array over one period) drawn over a
+    ``background`` trajectory (e.g. the chaotic attractor) in the (x, y) plane."""
+    i, j = STATE_NAMES.index(x), STATE_NAMES.index(y)
+    fig, ax = plt.subplots(figsize=(6.0, 4.6))
+    ax.plot(background[:, i], background[:, j], ",", color="0.6", alpha=0.5)
+    for k, (Y, lab) in enumerate(zip(orbits, labels)):
+        ax.plot(Y[:, i], Y[:, j], "-", color=f"C{k}", lw=1.4, label=lab)
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
+    ax.set_title(title)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    return fig

@@ -20,6 +20,8 @@ def _continue(args):
     if args.max_doublings < 0 or args.max_doublings > 10:
         raise UsageError(f"--max-doublings={args.max_doublings}: must be in 0..10")
     at = args.at if args.at is not None else a
+    if args.approach_from is not None and not (a <= args.approach_from <= b):
+        raise UsageError(f"--approach-from={args.approach_from:g}: must lie in the range [{a:g}, {b:g}]")
     if not a <= at <= b:
         raise UsageError(f"--at={at:g}: must lie in the range [{a:g}, {b:g}]")
 
@@ -29,7 +31,7 @@ def _continue(args):
 
     try:
         res = C.analyse(prm, args.param, (a, b), start=args.start, at=at, plane=args.plane,
-                        max_doublings=args.max_doublings, progress=progress)
+                        max_doublings=args.max_doublings, approach_from=args.approach_from, progress=progress)
     except (ValueError, RuntimeError) as e:
         raise UsageError(str(e)) from None
     payload = {**res.as_dict(), "params": prm.as_dict()}
@@ -62,6 +64,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from", dest="start", choices=("hopf", "orbit"), default="hopf",
                    help="start periodic orbits at the Hopf point (default) or from a simulated orbit")
     p.add_argument("--at", type=float, default=None, help="parameter value of the simulated orbit (--from orbit)")
+    p.add_argument("--approach-from", type=float, default=None, metavar="VALUE",
+                   help="with --from orbit: sweep the simulation from VALUE to --at first (reaches the attractor "
+                        "a brute-force sweep follows, e.g. the fundamental model's large cycle from 0.8)")
     p.add_argument("--plane", default="v_a", help="section coordinate through the equilibrium (default v_a)")
     p.add_argument("--max-doublings", type=int, default=6, help="period doublings to follow (default 6)")
     p.set_defaults(func=_continue)

@@ -830,11 +830,15 @@ def _reindex(sp: SpecialPoint, i: int) -> SpecialPoint:
 
 
 def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
-            max_doublings: int = 6, y0=None, settings: ContinuationSettings | None = None,
+            max_doublings: int = 6, y0=None, approach_from: float | None = None, approach_steps: int = 4,
+            settings: ContinuationSettings | None = None,
             progress: Callable[[str], None] | None = None) -> ContinuationResult:
     """Equilibria over ``lam_range`` with their Hopf points, then periodic orbits
     started at each Hopf point (``start`` "hopf") or from a simulated orbit at
-    ``at`` (``start`` "orbit", from ``y0``, default the system's start state),
+    ``at`` (``start`` "orbit", from ``y0``, default the system's start state; with
+    ``approach_from`` the simulation first visits ``approach_steps`` values from
+    there to ``at``, 100 time scales each, as a brute-force sweep does, which carries
+    it onto the attractor that the sweep follows, e.g. the large cycle),
     continued both ways with their folds and period doublings, and the cascade of
     period doublings followed by branch switching (at most ``max_doublings``)."""
     if start not in ("hopf", "orbit"):
@@ -866,15 +870,20 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     else:
         v = lo if at is None else float(at)
         say(f"simulating at {param} = {v:.8g}")
-        sys_v = fam.at(v)
-        if not hasattr(base, "replace"):
-            sys_v = sys_v
-        else:
-            from brakelib.dynamics.bifurcation import param_setter
+        from brakelib.dynamics.bifurcation import param_setter
 
-            sys_v = param_setter(param)(base, v).as_system()
+        sys_v = fam.at(v) if not hasattr(base, "replace") else param_setter(param)(base, v).as_system()
         k, _ = sys_v.plane_index(plane)
         pv = float(sys_v.equilibrium[k]) if sys_v.equilibrium is not None else None
+        if approach_from is not None:
+            from brakelib.dynamics.poincare import poincare_section
+
+            for a in np.linspace(float(approach_from), v, int(approach_steps) + 1)[:-1]:
+                say(f"  approaching: {param} = {a:.6g}")
+                sys_a = fam.at(float(a)) if not hasattr(base, "replace") else \
+                    param_setter(param)(base, float(a)).as_system()
+                y0 = poincare_section(sys_a, k, pv, 1, t_transient=100.0 * sys_a.time_scale, n_points=1,
+                                      y0=y0).final_state
         o = orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)
         starts.append((o, v, 1))
         say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
