@@ -347,3 +347,22 @@ def orbits_in_phase_plane(background, orbits, labels, x: str = "y_a", y: str = "
     ax.legend(loc="best")
     fig.tight_layout()
     return fig
+
+
+def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title: str = ""):
+    """The paper's criteria, eq. (19) (solid) and eq. (21) (dashed), of a
+    :class:`~brakelib.criteria.CriticalCurve` beside exact bifurcation curves from
+    continuation (:class:`~brakelib.dynamics.continuation.TwoParameterCurve`)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    s, n = curve.arrays()
+    ax.plot(curve.values, s, "-", color="k", label="stiffness coupling, eq. (19)")
+    if np.any(np.isfinite(n)):
+        ax.plot(curve.values, n, "--", color="k", label="negative sliding, eq. (21)")
+    for i, (b, lab) in enumerate(zip(boundaries, labels)):
+        ax.plot(b.outer_values, b.values, ["o-", "s-", "D-"][i % 3], color=f"C{i}", ms=4, label=lab)
+    ax.set_xlabel(label(xlabel))
+    ax.set_ylabel(r"static friction $\mu_s$ (–)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

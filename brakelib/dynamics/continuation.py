@@ -222,6 +222,8 @@ class Branch:
 
 # ---------------------------------------------------------------------------- problems
 class _EquilibriumProblem:
+    rate_residual = True
+
     def __init__(self, fam: Family):
         self.fam = fam
         self.n = fam.system.n
@@ -305,9 +307,17 @@ class _Engine:
     def unw(self, w):
         return w[:-1] * self.su, w[-1] * self.sl
 
-    def scaled_jac(self, J, Jl):
-        # rows scaled by su too (residuals are in state units), columns by su / sl
-        return np.hstack([J * self.su[None, :], (Jl * self.sl)[:, None]]) / self.su[:, None]
+    def row_scale(self, J):
+        """Residual scale per row: the state scale for orbits (residuals are states),
+        |J| su for equilibria (residuals are rates: what a change of size su makes)."""
+        if getattr(self.pb, "rate_residual", False):
+            rs = np.abs(J) @ self.su
+            return np.where(rs > 0, rs, 1.0)
+        return self.su
+
+    def scaled_jac(self, J, Jl, rs):
+        # rows scaled by the residual scale, columns by su (states) and sl (parameter)
+        return np.hstack([J * self.su[None, :], (Jl * self.sl)[:, None]]) / rs[:, None]
 
     def convert(self, w, t, su_new):
         """Re-express (w, t) in a new state scale (periodic orbits grow along a branch)."""
@@ -336,8 +346,9 @@ class _Engine:
                 R, J, Jl, info = self.pb.evaluate(u, lam)
             except (RuntimeError, ValueError, np.linalg.LinAlgError):
                 return None  # left the family's domain or the orbit was lost: the caller shortens the step
-            Js = self.scaled_jac(J, Jl)
-            Rs = R / self.su
+            rs = self.row_scale(J)
+            Js = self.scaled_jac(J, Jl, rs)
+            Rs = R / rs
             g = t @ (w - w_ref) - sigma
             res = float(np.max(np.abs(Rs)))
             if not np.isfinite(res):
@@ -636,7 +647,7 @@ def hopf_orbit(base, param, hb: SpecialPoint, plane, *, settings: ContinuationSe
         raise ValueError("the Hopf point has no first Lyapunov coefficient: degenerate")
     span = (abs(lam_range[1] - lam_range[0]) if lam_range is not None else max(abs(hb.value), 1.0))
     last = None
-    for frac in (1e-3, 3e-4, 1e-4, 3e-3, 1e-2):
+    for frac in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-2):
         dl = frac * span
         for sgn in (1.0, -1.0):
             lam = hb.value + sgn * dl
@@ -767,40 +778,39 @@ class TwoParameterCurve:
 
 
 def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, kind: str = "HB", *,
-                        plane="v_a", settings: ContinuationSettings | None = None) -> TwoParameterCurve:
-    """The Hopf curve (``kind`` "HB") or the first period-doubling curve ("PD") of
-    ``base`` in the plane (``outer``, ``param``): for each outer value (e.g. theta or
-    p, set through :func:`brakelib.dynamics.bifurcation.param_setter`), the first
-    such point of ``param`` in ``lam_range``, each located to ``locate_tol``. The
-    PD curve follows the cycle born at the Hopf point."""
+                        plane="v_a", start: str = "hopf", at: float | None = None,
+                        approach_from: float | None = None, settings: ContinuationSettings | None = None,
+                        progress: Callable[[str], None] | None = None) -> TwoParameterCurve:
+    """The Hopf curve (``kind`` "HB") or the first period-doubling curve ("PD"; also
+    "NS", "LPC": the first point of that type on the cycles) of ``base`` in the plane (``outer``, ``param``): for each outer value (e.g.
+    theta_deg or p, set through :func:`brakelib.dynamics.bifurcation.param_setter`),
+    the first such point of ``param`` in ``lam_range``, each located to
+    ``locate_tol`` by :func:`analyse` (``start``, ``at``, ``approach_from`` choose the
+    cycle whose first doubling is followed: the Hopf cycle, or a simulated one). NaN
+    where there is none in the range or the branch is lost."""
     from brakelib.dynamics.bifurcation import param_setter
 
-    if kind not in ("HB", "PD"):
-        raise ValueError(f"kind={kind!r}: must be 'HB' or 'PD'")
-    st = settings or ContinuationSettings()
+    if kind not in ("HB", "PD", "NS", "LPC"):
+        raise ValueError(f"kind={kind!r}: must be 'HB', 'PD', 'NS' or 'LPC'")
     setter = param_setter(outer)
     out_v = np.asarray(outer_values, dtype=float)
     vals, accs = np.full(out_v.size, np.nan), np.full(out_v.size, np.nan)
     for i, ov in enumerate(out_v):
         b = setter(base, float(ov))
+        if progress:
+            progress(f"{outer} = {ov:g}")
         try:
-            eq = continue_equilibria(b, param, lam_range, settings=st)
+            if kind == "HB":
+                eq = continue_equilibria(b, param, lam_range, settings=settings)
+                sp = [s for s in eq.special if s.type == "HB"]
+            else:
+                res = analyse(b, param, lam_range, start=start, at=at, approach_from=approach_from, plane=plane,
+                              max_doublings=0, settings=settings)
+                sp = [s for s in res.special if s.type == kind]
         except (RuntimeError, ValueError):
             continue
-        hbs = [s for s in eq.special if s.type == "HB"]
-        if not hbs:
-            continue
-        if kind == "HB":
-            vals[i], accs[i] = hbs[0].value, hbs[0].accuracy
-            continue
-        try:
-            o, lam = hopf_orbit(b, param, hbs[0], plane, settings=st, lam_range=lam_range)
-            br = continue_orbits(b, param, lam_range, o, lam, settings=st, direction=1 if lam > hbs[0].value else -1)
-        except (RuntimeError, ValueError):
-            continue
-        pds = [s for s in br.special if s.type == "PD"]
-        if pds:
-            vals[i], accs[i] = pds[0].value, pds[0].accuracy
+        if sp:
+            vals[i], accs[i] = sp[0].value, sp[0].accuracy
     return TwoParameterCurve(kind, outer, param, out_v, vals, accs)
 
 
