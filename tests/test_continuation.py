@@ -175,3 +175,17 @@ def test_cli_continue_rejects_bad_range(capsys):
     assert main(["continue", "--param", "mu_s", "--range", "0.9", "0.3"]) == 2
     assert "--range" in capsys.readouterr().err
     assert main(["continue", "--param", "bogus", "--range", "0.3", "0.9"]) == 2
+
+
+def test_hopf_curve_matches_eigenvalue_crossings_along_theta():
+    from scipy.optimize import brentq
+
+    base = fundamental()
+    th = [18.0, 24.0]
+    curve = C.two_parameter_curve(base, "theta_deg", th, "mu_s", (0.05, 1.2), "HB")
+    for t, v in zip(th, curve.values):
+        b = base.replace(theta_deg=t)
+        ref = brentq(lambda m: np.linalg.eigvals(linearise(b.replace(mu_s=m)).A).real.max(), 0.05, 1.2, xtol=1e-13)
+        assert v == pytest.approx(ref, abs=1e-8)
+    with pytest.raises(ValueError, match="kind"):
+        C.two_parameter_curve(base, "theta_deg", th, "mu_s", (0.05, 1.2), "XX")
