@@ -310,8 +310,12 @@ def continuation_branches(branches, diagram=None, coord: str = "y_a", xlabel: st
         color = "0.3" if br.kind == "equilibrium" else f"C{b_i % 10}"
         S = br.points[0].orbit.points.shape[0] if br.kind == "periodic" else 1
         stab = br.stable
+        k0 = br.points[0].orbit.index if br.kind == "periodic" else None
         for s in range(S):
-            y = np.array([p.state[i] if br.kind == "equilibrium" else p.orbit.points[s, i] for p in br.points])
+            # points that were moved to another section (orbits.resection) are not on this plane: left out
+            y = np.array([p.state[i] if br.kind == "equilibrium" else
+                          (p.orbit.points[s, i] if p.orbit.index == k0 and s < p.orbit.points.shape[0] else np.nan)
+                          for p in br.points])
             for flag, ls in ((True, "-"), (False, "--")):
                 # join each run to its neighbour so that the line is continuous at stability changes
                 m = stab == flag

@@ -68,5 +68,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --from orbit: sweep the simulation from VALUE to --at first (reaches the attractor "
                         "a brute-force sweep follows, e.g. the fundamental model's large cycle from 0.8)")
     p.add_argument("--plane", default="v_a", help="section coordinate through the equilibrium (default v_a)")
-    p.add_argument("--max-doublings", type=int, default=6, help="period doublings to follow (default 6)")
+    p.add_argument("--max-doublings", type=int, default=4,
+                   help="branch switchings at period doublings (default 4; each doubles the cost)")
     p.set_defaults(func=_continue)

@@ -44,7 +44,7 @@ from typing import Callable
 import numpy as np
 
 from brakelib.dynamics.orbits import OrbitSettings, PeriodicOrbit, _Shooting, orbit_from_simulation, \
-    periodic_orbit
+    periodic_orbit, resection
 from brakelib.dynamics.system import System, as_system
 
 __all__ = ["Family", "family", "ContinuationSettings", "BranchPoint", "Branch", "SpecialPoint",
@@ -613,11 +613,15 @@ def _orbit_engine(fam, orbit, st, lam_range, S=None):
 
 def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
                     settings: ContinuationSettings | None = None, max_points: int | None = None,
-                    _tangent=None, _index: int = 0, stop_test=None) -> Branch:
+                    _tangent=None, _index: int = 0, stop_test=None, resections: int = 3) -> Branch:
     """Continue the periodic ``orbit`` (computed at ``param`` = ``value``) within
     ``lam_range``, towards increasing (``direction`` +1) or decreasing parameter.
     Locates folds of cycles (LPC), period doublings (PD) and Neimark-Sacker points
-    (NS) to ``settings.locate_tol`` in the parameter."""
+    (NS) to ``settings.locate_tol`` in the parameter. Where the branch stalls or is
+    lost at a tangency with its section, the orbit is moved to a transversal section
+    (:func:`brakelib.dynamics.orbits.resection`, at most ``resections`` times) and the
+    branch goes on; its crossings then count on the new plane (``BranchPoint.orbit``
+    holds each point's section)."""
     st = settings or ContinuationSettings()
     fam = family(base, param)
     eng, sh = _orbit_engine(fam, orbit, st, lam_range)
@@ -628,9 +632,24 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         t0[-1] = 1.0 if direction > 0 else -1.0
     else:
         t0 = _tangent
-    pts, special, stop, _, _ = eng.run(w0, t0, "periodic", _index, max_points=max_points, stop_test=stop_test)
+    pts, special, stop, _, ts = eng.run(w0, t0, "periodic", _index, max_points=max_points, stop_test=stop_test)
     name = orbit.plane
-    return Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=name)
+    br = Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=name)
+    budget = (max_points or st.max_points) - len(pts)
+    if resections > 0 and stop in ("stalled", "no convergence") and budget > 2:
+        # a section tangency (or the lost orbit) stopped the branch: re-section the last
+        # orbit and go on in the same direction, as one branch
+        last = pts[-1]
+        try:
+            o2 = resection(fam.at(last.value), last.orbit, settings=st.orbit)
+        except RuntimeError:
+            return br
+        d = 1 if ts[-1][-1] >= 0 else -1
+        rest = continue_orbits(base, param, lam_range, o2, last.value, direction=d, settings=st,
+                               max_points=budget, _index=_index, stop_test=stop_test, resections=resections - 1)
+        br = Branch("periodic", fam.name, pts + rest.points[1:], special + rest.special, rest.stop,
+                    crossings=orbit.crossings, plane=name)
+    return br
 
 
 def hopf_orbit(base, param, hb: SpecialPoint, plane, *, settings: ContinuationSettings | None = None,
@@ -907,5 +926,15 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
         if len(pds) > len(cascade):
             cascade = pds
         say(f"  {len(pds)} period doubling(s)")
+    # the cascade proper: the longest run of doublings that advance in one direction
+    # (a subcritical doubling whose doubled branch turns back at a fold precedes it)
+    vals = [s.value for s in cascade]
+    i0 = 0
+    if len(vals) >= 2:
+        sgn = np.sign(vals[-1] - vals[-2])
+        i0 = len(vals) - 2
+        while i0 > 0 and np.sign(vals[i0] - vals[i0 - 1]) == sgn:
+            i0 -= 1
+    cascade = cascade[i0:]
     return ContinuationResult(param=fam.name, branches=branches, special=special,
                               feigenbaum=feigenbaum_ratios([s.value for s in cascade]), cascade=cascade)

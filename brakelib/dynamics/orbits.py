@@ -46,7 +46,7 @@ from brakelib.dynamics import kernels as _kernels
 from brakelib.dynamics.system import System, as_system
 
 __all__ = ["SegmentFlow", "PeriodicOrbit", "OrbitSettings", "section_flow", "section_flow_kernel",
-           "periodic_orbit", "orbit_from_simulation", "orbit_trajectory", "reduced_map"]
+           "periodic_orbit", "orbit_from_simulation", "orbit_trajectory", "reduced_map", "resection"]
 
 S_TOL = 1e-14
 
@@ -518,3 +518,41 @@ def orbit_trajectory(system, orbit: PeriodicOrbit, n_out: int = 2000, p=None) ->
     if status != _int.OK:
         raise RuntimeError(f"orbit_trajectory({sys_.label}): {_int.STATUS_MESSAGES[status]}")
     return t_out, Y
+
+
+def resection(system, orbit: PeriodicOrbit, p=None, n_out: int = 4000,
+              settings: OrbitSettings | None = None) -> PeriodicOrbit:
+    """The same periodic orbit on the coordinate plane that it crosses most
+    transversally: for each coordinate k and value c at 35%, 50% or 65% of its
+    range over the orbit, the smallest distance of a turning point of z[k] from c
+    (relative to the range) is the margin against grazing; the plane with the
+    largest margin is taken and the orbit re-converged there (upward crossings).
+    Used where a branch approaches a tangency with its section (a turning point
+    of the plane coordinate reaching the plane), which changes the number of
+    crossings and makes the section map singular."""
+    sys_ = as_system(system)
+    pa = np.asarray(orbit.parameters if p is None else p, dtype=float)
+    t, Y = orbit_trajectory(sys_, orbit, n_out, p=pa)
+    n = sys_.n
+    F = np.empty_like(Y)
+    for i in range(Y.shape[0]):
+        sys_.rhs(np.ascontiguousarray(Y[i]), pa, F[i])
+    best = (-1.0, None, None)
+    for k in range(n):
+        lo, hi = float(Y[:, k].min()), float(Y[:, k].max())
+        span = hi - lo
+        if not span > 0:
+            continue
+        turns = Y[1:][np.sign(F[1:, k]) != np.sign(F[:-1, k]), k]
+        for frac in (0.5, 0.35, 0.65):
+            c = lo + frac * span
+            margin = float(np.min(np.abs(turns - c))) / span if turns.size else 1.0
+            if margin > best[0]:
+                best = (margin, k, c)
+    _, k, c = best
+    up = np.where((Y[:-1, k] < c) & (Y[1:, k] >= c))[0]
+    if up.size == 0:
+        raise RuntimeError("resection: the orbit crosses no coordinate plane")
+    guess = Y[up + 1].copy()
+    guess[:, k] = c
+    return periodic_orbit(sys_, guess, k, c, 1, int(up.size), settings=settings, p=pa)
