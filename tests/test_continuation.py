@@ -189,3 +189,19 @@ def test_hopf_curve_matches_eigenvalue_crossings_along_theta():
         assert v == pytest.approx(ref, abs=1e-8)
     with pytest.raises(ValueError, match="kind"):
         C.two_parameter_curve(base, "theta_deg", th, "mu_s", (0.05, 1.2), "XX")
+
+
+def test_neimark_sacker_point_has_a_complex_pair_on_the_unit_circle():
+    from brakelib.model.presets import real
+
+    rb = real()
+    o = O.orbit_from_simulation(rb.as_system(), "v_a", 0.0, 1, n_points=48)
+    br = C.continue_orbits(rb, "damping", (0.3, 1.0), o, 1.0, direction=-1, max_points=60)
+    ns = [s for s in br.special if s.type == "NS"]
+    assert len(ns) == 1 and ns[0].accuracy < 1e-6
+    m = ns[0].orbit.multipliers
+    k = int(np.argmin(np.abs(np.abs(m) - 1.0)))
+    assert abs(abs(m[k]) - 1.0) < 1e-5 and abs(m[k].imag) > 0.1
+    # stable above the point, unstable below it
+    v = br.values
+    assert br.points[0].stable and not br.points[int(np.argmin(v))].stable

@@ -117,3 +117,12 @@ def test_bad_input_is_rejected(sl):
         O.OrbitSettings(rtol=0.5)
     with pytest.raises(RuntimeError, match="does not return"):
         O.section_flow(sl, [1.0, 0.0], 1, 5.0, 1, 1)
+
+
+def test_resection_gives_the_same_orbit_on_another_plane(brake_orbit):
+    s, o = brake_orbit
+    o2 = O.resection(s, o)
+    assert o2.index != o.index or o2.value != o.value
+    # the period and the Floquet multipliers do not depend on the section
+    assert o2.period == pytest.approx(o.period, rel=1e-8)
+    np.testing.assert_allclose(np.abs(o2.multipliers[:2]), np.abs(o.multipliers[:2]), rtol=1e-5)
