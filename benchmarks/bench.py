@@ -1,7 +1,8 @@
-"""Benchmarks of the Lyapunov kernel (issue 3, item 7). Run:
+"""Benchmarks of the Lyapunov kernels (issue 3 item 7, issue 9 item 6). Run:
     NUMBA_CACHE_DIR=/tmp/nbcache python benchmarks/bench.py [--quick]
-Writes benchmarks/RESULTS.md. C reference: benchmarks/lyap.c built with
-gcc -O3 -march=native into benchmarks/build/.
+Writes benchmarks/RESULTS.md (every target side by side, met / not met). C
+reference: benchmarks/lyap.c built with gcc -O3 -march=native into benchmarks/build/.
+Takes ~5 minutes on 2 cores (--quick: ~1.5 minutes, shorter horizons).
 """
 from __future__ import annotations
 
@@ -142,7 +143,7 @@ def solve_ivp_spectrum(p, y0, window, seg, kind, method="DOP853", rtol=1e-8, ato
 
 @njit(cache=True)
 def _dopri_tangent(z, p, t_end, h0, rtol, atol, ws, J, logs):
-    """Tangent system with brakelib's adaptive DOPRI5 (error on the state only),
+    """Tangent system with brakelib's adaptive DOPRI5 (error on state and tangents),
     modified Gram-Schmidt after every accepted step. Returns accepted steps."""
     I.init_workspace(model.rhs, model.jac, 4, 4, z, p, ws, J)
     t = 0.0
@@ -197,6 +198,10 @@ def spectrum_accuracy(p, y0, window):
     rows["ref_check"] = float(np.max(np.abs(ref4 - ref8)))
     rows["rk4"] = rk4_spectrum(p, y0, window, dt)
     rows["dopri5"] = dopri_spectrum(p, y0, window)
+    L.lyapunov_spectrum(p, t_transient=0.0, t_total=window, y0=y0, n_blocks=4)
+    t = time.perf_counter()
+    ad = L.lyapunov_spectrum(p, t_transient=0.0, t_total=window, y0=y0, n_blocks=4)
+    rows["adaptive"] = (ad.exponents, time.perf_counter() - t, ad.steps)
     rows["ivp_python"] = solve_ivp_spectrum(p, y0, window, 0.01, "python")
     rows["ivp_numba"] = solve_ivp_spectrum(p, y0, window, 0.01, "numba")
     return rows
@@ -247,6 +252,47 @@ def one_spectrum(mu_s, t_total):
     return L.lyapunov_spectrum(p, t_transient=10.0, t_total=t_total).exponents
 
 
+def issue9_rows(quick=False):
+    """Issue 9's targets: adaptive vs RK4 spectrum, lambda_1 per map point, Lorenz."""
+    from brakelib.dynamics.system import Periods
+    from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs
+
+    out = {}
+    p = presets.fundamental("text").replace(mu_s=0.85)
+    ttr, tto = (Periods(50), Periods(200)) if quick else (Periods(200), Periods(1000))
+    out["horizon"] = (ttr.n, tto.n, p.as_system().time_scale)
+    L.lyapunov_spectrum(p, 0.0, 1.0)
+    L.lyapunov_spectrum(p, 0.0, 1.0, method="rk4")
+    t = time.perf_counter()
+    rk = L.lyapunov_spectrum(p, ttr, tto, method="rk4")
+    out["rk4"] = (time.perf_counter() - t, rk)
+    t = time.perf_counter()
+    ad = L.lyapunov_spectrum(p, ttr, tto)
+    out["adaptive"] = (time.perf_counter() - t, ad)
+    t = time.perf_counter()
+    ref = L.lyapunov_spectrum(p, ttr, tto, rtol=1e-9)
+    out["ref"] = (time.perf_counter() - t, ref)
+    # lambda_1 per map point: the suppression chapter's fundamental horizons (200 s + 300 s)
+    pts = [p.replace(mu_s=m) for m in np.linspace(0.75, 0.9, 4 if quick else 8)]
+    L.lyapunov_batch(pts[:1], 1.0, 1.0)
+    t = time.perf_counter()
+    L.lyapunov_batch(pts, 200.0, 300.0)
+    out["map_point_s"] = (time.perf_counter() - t) / len(pts)
+    t = time.perf_counter()
+    L.lyapunov_spectrum(pts[0], 200.0, 300.0, n_vectors=1)
+    out["map_point_serial_s"] = time.perf_counter() - t
+    # Lorenz, 2100 time units, full spectrum
+    kw = dict(t_transient=0.0, t_total=2100.0, rtol=1e-4, atol=1e-6, renorm_interval=0.5)
+    L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, **{**kw, "t_total": 10.0})
+    best = math.inf
+    for _ in range(5):
+        t = time.perf_counter()
+        lz = L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, **kw)
+        best = min(best, time.perf_counter() - t)
+    out["lorenz"] = (best, lz, kw)
+    return out
+
+
 def main(quick=False):
     p = presets.fundamental("text").replace(mu_s=0.85)
     period = model.natural_period(p)
@@ -264,7 +310,7 @@ def main(quick=False):
     # (a) one spectrum, 1000 squeal periods after a 300 s transient
     L.lyapunov_spectrum(p, t_transient=0.0, t_total=1.0)
     t = time.perf_counter()
-    r = L.lyapunov_spectrum(p, t_transient=300.0, t_total=1000 * period)
+    r = L.lyapunov_spectrum(p, t_transient=300.0, t_total=1000 * period, method="rk4")
     rows["spectrum_s"] = time.perf_counter() - t
     rows["spectrum"] = r.exponents
     rows["spectrum_steps"] = r.steps
@@ -301,8 +347,61 @@ def main(quick=False):
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, cwd=HERE.parent)
     rows["start_s"] = time.perf_counter() - t
     rows["start_inner_s"] = float(out.stdout.strip())
+    rows["issue9"] = issue9_rows(quick)
     write(rows, quick)
     return rows
+
+
+def issue9_lines(r, met, ratio):
+    q = r["issue9"]
+    n_tr, n_to, T = q["horizon"]
+    (t_rk, rk), (t_ad, ad), (t_ref, ref) = q["rk4"], q["adaptive"], q["ref"]
+    sp = t_rk / t_ad
+    d = np.abs(ad.exponents - ref.exponents)
+    ok13 = bool(np.all(d[:3] <= ad.stderr[:3]))
+    ok4 = bool(d[3] <= 0.01 * abs(ref.exponents[3]))
+    a = r["acc"]
+    ivp_err = np.abs(np.sort(a["ivp_python"][0])[::-1] - a["ref"])
+    ad_err = np.abs(a["adaptive"][0] - a["ref"])
+    ivp_full = a["ivp_python"][1] / r["window"] * (n_tr + n_to) * T
+    sp_ivp = ivp_full / t_ad
+    t_lz, lz, kw = q["lorenz"]
+    lref = np.array([0.9056, 0.0, -14.5723])
+    lz_ok = bool(np.all(np.abs(lz.exponents - lref) <= 2 * lz.stderr))
+    return [
+        "## Targets (issue 9)", "",
+        f"Fundamental model at mu_s = 0.85, default horizons {n_tr:g} + {n_to:g} squeal periods "
+        f"(T = {T:.4g} s). Timings on the shared 2-core machine (other engineers' jobs ran at the same time): "
+        "single runs, noisy to +-30%.", "",
+        "| target | value | status |", "|---|---|---|",
+        f"| adaptive spectrum >= 5x faster than RK4 at the default step | {sp:.2f}x ({t_ad:.2f} s, {ad.steps} steps "
+        f"vs {t_rk:.2f} s, {rk.steps} steps) | {met(sp >= 5)} |",
+        f"| lambda_1..3 within their stderr of the tight reference (adaptive rtol 1e-9, {t_ref:.1f} s) | "
+        f"diff {_fmt(d[:3])} vs stderr {_fmt(ad.stderr[:3])} | {met(ok13)} |",
+        f"| lambda_4 within 1% | {ad.exponents[3]:.5g} vs {ref.exponents[3]:.5g} ({d[3] / abs(ref.exponents[3]):.2%}) "
+        f"| {met(ok4)} |",
+        f"| >= 100x vs solve_ivp DOP853 (extrapolated from the {r['window']:g} s window, 0.01 s QR segments) | "
+        f"{sp_ivp:.1f}x ({ivp_full:.0f} s vs {t_ad:.2f} s); window errors lambda_1 / lambda_4: ours "
+        f"{ad_err[0]:.1e} / {ad_err[-1]:.1e}, DOP853 rtol 1e-8 {ivp_err[0]:.1e} / {ivp_err[-1]:.1e} 1/s | "
+        f"{met(sp_ivp >= 100)} |",
+        f"| lambda_1 per map point <= 0.05 s (fundamental, 200 s + 300 s, batch call) | "
+        f"{q['map_point_s']:.3f} s per point (serial single point {q['map_point_serial_s']:.3f} s) | "
+        f"{met(q['map_point_s'] <= 0.05)} |",
+        f"| Lorenz full spectrum over 2100 time units <= 25 ms | {t_lz * 1e3:.1f} ms ({lz.steps} steps, "
+        f"rtol {kw['rtol']:g}, QR every {kw['renorm_interval']:g}) | {met(t_lz <= 0.025)} |",
+        f"| Lorenz exponents within 2 stderr of 0.9056, 0, -14.5723 | {_fmt(lz.exponents)} +- {_fmt(lz.stderr)} | "
+        f"{met(lz_ok)} |",
+        f"| kernel per RK4 tangent step vs the C loop <= 1.0x | {ratio:.2f} | {met(ratio <= 1.0)} |",
+        "",
+        f"Spectra (1/s): RK4 {_fmt(rk.exponents)} +- {_fmt(rk.stderr)}; adaptive (rtol {ad.rtol:g}) "
+        f"{_fmt(ad.exponents)} +- {_fmt(ad.stderr)}; reference {_fmt(ref.exponents)} +- {_fmt(ref.stderr)}.",
+        "",
+        "Why the full-spectrum speed-up stays small: the stick zone is stiff (rate ~2.3e4 1/s) and the tangent "
+        "vectors do feel it, so an explicit pair held to a tolerance on the tangent columns must stay inside its "
+        "stability region there, as RK4 must; the adaptive pair wins only in the slip phases and in the state-only "
+        "transient. lambda_1 alone (one tangent vector, the maps' and onsets' path) is several times cheaper. A "
+        "stiff (Rosenbrock / exponential) tangent step would be the next cure.",
+    ]
 
 
 def _fmt(v):
@@ -338,11 +437,12 @@ def write(r, quick):
         "Fundamental model, theta_A = 'text' candidate, mu_s = 0.85, 20-dim tangent system (4 states + 4x4 Q), "
         f"RK4 at the default step dt = {model.default_dt(presets.fundamental('text').replace(mu_s=0.85)):.4g} s "
         "(the stick-zone stability limit).", "",
-        "## Targets", "",
+        *issue9_lines(r, met, ratio), "",
+        "## Targets (issue 3)", "",
         "| target | value | status |", "|---|---|---|",
         f"| numba / C per RK4 tangent step <= 1.3 | {ratio:.2f} ({r['numba_ns_step']:.0f} / {r['c_ns_step']:.0f} ns) "
         f"| {met(ratio <= 1.3)} |",
-        f"| speed-up vs solve_ivp >= 100x (one spectrum, 300 s + 1000 periods) | {speed:.1f}x | {met(speed >= 100)} |",
+        f"| speed-up vs solve_ivp >= 100x (RK4 spectrum, 300 s + 1000 periods) | {speed:.1f}x | {met(speed >= 100)} |",
         f"| parallel speed-up (64 spectra, 2 workers) >= 1.8x | {par:.2f}x (identical: {r['identical']}) "
         f"| {met(par >= 1.8 and r['identical'])} |",
         f"| fresh process, warm cache: import + first spectrum < 1.5 s | {r['start_s']:.2f} s (inside: "
@@ -425,4 +525,8 @@ def write(r, quick):
 
 
 if __name__ == "__main__":
-    main(quick="--quick" in sys.argv)
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="shorter horizons and fewer repeats (~1.5 min)")
+    main(quick=ap.parse_args().quick)

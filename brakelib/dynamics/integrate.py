@@ -245,7 +245,7 @@ def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J):
     """The DOPRI5 branch of :func:`advance` (trial steps until one is accepted)."""
     dim = z.shape[0]
