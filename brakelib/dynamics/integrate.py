@@ -17,7 +17,8 @@ Two methods share the driver interface:
 - ``DOPRI5`` (method 1): the Dormand-Prince 5(4) embedded pair with the standard
   step-size controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4), RMS
   error norm with ``atol + rtol |y|`` on the state and, when tangent vectors are
-  integrated, on each tangent column relative to its own size (:func:`_dopri_try`):
+  integrated, on the tangent columns relative to their own size or to the frame
+  (:func:`_dopri_try`):
   the step then resolves the tangent dynamics too, including the stiff contraction
   that the state alone never excites. Dense output of order 4 (:func:`dopri_dense`).
 
@@ -175,12 +176,15 @@ def rk4_step(rhs, jac, n, m, z, p, h, ws, J):
 
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
-def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
+def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol, frame):
     """One Dormand-Prince trial step from z into ws[7]; returns the error norm: the
     larger of the RMS norms of the state error (scale ``atol + rtol |y|``) and, with
-    m > 0 tangent vectors, of the tangent error, each column scaled by ``atol + rtol
-    max|column|`` (relative to the column, i.e. in the frame that Gram-Schmidt
-    re-orthonormalises, where every column starts at unit length)."""
+    m > 0 tangent vectors, of the tangent error. ``frame`` False: each column scaled
+    by ``atol + rtol max|column|`` (relative to the column: fundamental matrices,
+    whose columns grow at different rates); True: every column scaled by ``atol +
+    rtol max|Q|`` (relative to the frame: Lyapunov vectors re-orthonormalised every
+    step or so, where every column starts at unit length, so that a contracting
+    column is held to the accuracy its log norm needs, not to rtol of itself)."""
     dim = z.shape[0]
     k1, k2, k3, k4, k5, k6, tmp, y5 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
     for i in range(dim):
@@ -212,11 +216,16 @@ def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
         # tangent vectors: each column's error relative to that column's size, so a
         # contracting direction (lambda_n << 0) is resolved as well as the growing one
         errt = 0.0
+        qm = 0.0
+        if frame:
+            for j in range(n, n + n * m):
+                qm = max(qm, abs(z[j]), abs(y5[j]))
         for k in range(m):
-            cm = 0.0
-            for i in range(n):
-                j = n + i * m + k
-                cm = max(cm, abs(z[j]), abs(y5[j]))
+            cm = qm
+            if not frame:
+                for i in range(n):
+                    j = n + i * m + k
+                    cm = max(cm, abs(z[j]), abs(y5[j]))
             sc = atol + rtol * cm
             if not sc > 0.0:
                 continue
@@ -242,15 +251,15 @@ def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     if method == RK4:
         rk4_step(rhs, jac, n, m, z, p, h, ws, J)
         return h, h
-    return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
+    return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, False)
 
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
-def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J):
+def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, frame):
     """The DOPRI5 branch of :func:`advance` (trial steps until one is accepted)."""
     dim = z.shape[0]
     while True:
-        err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol)
+        err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol, frame)
         if err <= 1.0:
             fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-0.2)))
             for i in range(dim):
@@ -351,7 +360,7 @@ def advance_to(rhs, jac, n, m, z, p, t, t_end, h, method, rtol, atol, hmin, limi
         last = t + h_try >= t_end
         if last:
             h_try = t_end - t
-        h_taken, h_prop = _dopri_step(rhs, jac, n, m, z, p, h_try, rtol, atol, hmin, ws, J)
+        h_taken, h_prop = _dopri_step(rhs, jac, n, m, z, p, h_try, rtol, atol, hmin, ws, J, False)
         if h_taken < 0:
             return STEP_UNDERFLOW, steps, t, h_next
         steps += 1

@@ -63,6 +63,13 @@ LN2 = math.log(2.0)
 #: says the step is too large. RK4 underestimates contraction once h |rate| ~ 1: the
 #: sum rule is the practical step-size check for the stiff stick zone.
 SUM_RULE_TOL = 0.01
+#: Default relative tolerance of adaptive spectra. Exponents are time averages of log
+#: stretching rates; the tangent error enters them only through that average, and at
+#: rtol 1e-4 the fundamental model's spectrum agrees with RK4 at a quarter of the
+#: default step to 1e-3 (lambda_1..3) and 0.2% (lambda_4) over 20 s from the same
+#: state (benchmarks/RESULTS.md). Sections keep the system's tighter rtol (their
+#: points are compared to 1e-3 of their spread).
+RTOL = 1e-4
 
 
 @njit(cache=True)
@@ -93,8 +100,8 @@ def gram_schmidt(z, n, m, logs):
 
 # Resumable kernel state, a float64 array ``acc`` carried between chunked calls (so
 # that a progress bar or a chunked run gives bit-identical results):
-ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN = range(5)
-ACC_SIZE = 5
+ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN, ACC_R = range(6)
+ACC_SIZE = 6
 
 
 @njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
@@ -125,7 +132,7 @@ def transient_kernel(rhs, jac, n, y, p, method, rtol, atol, hmin, limit, t_stop,
             last = t + h_try >= t_end
             if last:
                 h_try = t_end - t
-            h_taken, h_prop = _int._dopri_step(rhs, jac, n, 0, y, p, h_try, rtol, atol, hmin, ws, J)
+            h_taken, h_prop = _int._dopri_step(rhs, jac, n, 0, y, p, h_try, rtol, atol, hmin, ws, J, False)
             if h_taken < 0:
                 status = _int.STEP_UNDERFLOW
                 break
@@ -165,7 +172,7 @@ def _trace(J, n):
 def _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_steps, ws, J, acc):
     """Integrate state + m tangent vectors over one renormalisation interval: RK4
     round(tau / h) fixed steps, DOPRI5 steps until at least ``tau`` has elapsed
-    (never shortened). Adds the time integral of trace J (at each step's end point,
+    (never shortened: an interval shorter than the step is one step). Adds the time integral of trace J (at each step's end point,
     where the last stage left J) to acc[ACC_TRACE]. Returns (status, elapsed)."""
     h = acc[ACC_H]
     elapsed = 0.0
@@ -186,7 +193,7 @@ def _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_st
             if acc[ACC_STEPS] + steps >= max_steps:
                 status = _int.STEP_LIMIT
                 break
-            h_taken, h = _int._dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
+            h_taken, h = _int._dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, True)
             if h_taken < 0:
                 status = _int.STEP_UNDERFLOW
                 break
@@ -214,12 +221,18 @@ def _refresh_tangent_derivative(z, n, m, ws, J):
 
 
 @njit(cache=True, inline="always")
-def _record_running(running_out, running_t_out, r, n_ren, b, block_sums_out, m, t, acc):
-    """Running estimate (sum of log norms / elapsed time) at the evenly spaced
-    renormalisations that fall on r."""
+def _record_running(running_out, running_t_out, r, n_ren, t, t_total, method, block_sums_out, b, m, acc):
+    """Running estimate (sum of log norms / elapsed time) at R evenly spaced
+    renormalisations (RK4: by index r of n_ren) or times (DOPRI5: of t_total)."""
     n_run = running_out.shape[0]
     r_next = int(acc[ACC_RUN])
-    while r_next < n_run and (r + 1) * n_run >= (r_next + 1) * n_ren:
+    while r_next < n_run:
+        if method == _int.RK4:
+            due = (r + 1) * n_run >= (r_next + 1) * n_ren
+        else:
+            due = t * n_run >= (r_next + 1) * t_total
+        if not due:
+            break
         running_t_out[r_next] = t
         for k in range(m):
             tot = 0.0
@@ -231,33 +244,53 @@ def _record_running(running_out, running_t_out, r, n_ren, b, block_sums_out, m, 
 
 
 @njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
-def lyapunov_kernel(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks,
-                    max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
-    """Benettin/Wolf measurement, renormalisations r0 .. r1-1 of n_ren.
+def lyapunov_kernel(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren, r_stop, t_stop,
+                    n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs,
+                    acc):
+    """Benettin/Wolf measurement of m exponents, resumable.
 
     ``z`` = [y (n), Q (n x m row-major)], ws[0] = dz/dt at z on the first call
-    (after :func:`reset_tangent`); each interval of length ``tau`` (see
+    (after :func:`reset_tangent`). Each interval of length ``tau`` (see
     :func:`_interval`) ends with modified Gram-Schmidt, whose log norms are added to
-    block b = r n_blocks // n_ren of ``block_sums_out`` (n_blocks, m) and the
-    interval to ``block_times_out``; ``running_out`` (R, m) / ``running_t_out`` (R,)
-    receive the running estimate at R evenly spaced renormalisations; ``logs`` (m,)
-    is scratch; ``acc`` the resumable state (ACC_*; zero-initialised except ACC_H =
-    the step). Returns a status code."""
-    for r in range(r0, r1):
-        status, elapsed = _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_steps, ws, J, acc)
+    one of ``n_blocks`` blocks of ``block_sums_out`` (n_blocks, m), the interval to
+    ``block_times_out``. RK4: n_ren intervals of round(tau / h) steps, block r
+    n_blocks // n_ren, this call stops at interval ``r_stop``. DOPRI5: intervals
+    until ``t_total`` (the last one shortened to it, overshooting by < one step),
+    block = the fraction of t_total at the interval's start, this call stops at time
+    ``t_stop``. Chunked and single calls give identical results. ``running_out``
+    (R, m) / ``running_t_out`` (R,) receive the running estimate; ``logs`` (m,) is
+    scratch; ``acc`` the resumable state (ACC_*; zero except ACC_H = the step).
+    Returns a status code."""
+    while True:
+        r = int(acc[ACC_R])
+        t0 = acc[ACC_T]
+        if method == _int.RK4:
+            if r >= r_stop:
+                break
+            span = tau
+        else:
+            if t0 >= t_stop or t0 >= t_total:
+                break
+            span = min(tau, t_total - t0)
+        status, elapsed = _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, span, max_steps, ws, J,
+                                    acc)
         if status != _int.OK:
             return status
-        acc[ACC_T] += elapsed
+        acc[ACC_T] = t0 + elapsed
         for k in range(m):
             logs[k] = 0.0
         if not gram_schmidt(z, n, m, logs):
             return _int.DIVERGED
-        b = (r * n_blocks) // n_ren
+        if method == _int.RK4:
+            b = (r * n_blocks) // n_ren
+        else:
+            b = min(int(t0 / t_total * n_blocks), n_blocks - 1)
         for k in range(m):
             block_sums_out[b, k] += logs[k]
         block_times_out[b] += elapsed
         _refresh_tangent_derivative(z, n, m, ws, J)
-        _record_running(running_out, running_t_out, r, n_ren, b, block_sums_out, m, acc[ACC_T], acc)
+        _record_running(running_out, running_t_out, r, n_ren, acc[ACC_T], t_total, method, block_sums_out, b, m, acc)
+        acc[ACC_R] = r + 1
     return _int.OK
 
 
@@ -426,21 +459,23 @@ def _run_transient(rhs, jac, n, run: _Run, p, code, rtol, atol, hmin, limit, t_t
     run.acc[ACC_T] = 0.0
 
 
-def _run_measurement(rhs, jac, n, m, run: _Run, p, code, rtol, atol, hmin, limit, tau, n_ren, n_blocks, max_steps,
-                     progress, label, dt_info):
-    """Step 2: state + m tangent vectors (Q = identity columns) over n_ren intervals."""
+def _run_measurement(rhs, jac, n, m, run: _Run, p, code, rtol, atol, hmin, limit, tau, t_total, n_ren, n_blocks,
+                     max_steps, progress, label, dt_info):
+    """Step 2: state + m tangent vectors (Q = identity columns) over t_total (RK4:
+    n_ren intervals)."""
     kern = _kernels.kernel("lyapunov", lyapunov_kernel, rhs, jac, n)
     reset_tangent(run.z, n, m)
     _int.init_workspace(rhs, jac, n, m, run.z, p, run.ws, run.J)
     steps_before = run.acc[ACC_STEPS]
-    bar = _bar(progress, n_ren, f"spectrum ({label})", "renorm")
+    bar = _bar(progress, 100, f"spectrum ({label})", "%")
     for r0, r1 in _chunks(n_ren, progress):
-        status = kern(m, run.z, p, code, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks, max_steps, run.ws,
-                      run.J, run.block_sums, run.block_times, run.running, run.running_t, run.logs, run.acc)
+        status = kern(m, run.z, p, code, rtol, atol, hmin, limit, tau, t_total, n_ren, r1, t_total * r1 / n_ren,
+                      n_blocks, max_steps, run.ws, run.J, run.block_sums, run.block_times, run.running, run.running_t,
+                      run.logs, run.acc)
         if status != _int.OK:
             _fail(label, status, run, "measurement", dt_info)
         if bar is not None:
-            bar.update(r1 - r0)
+            bar.update(100 * (r1 - r0) / n_ren)
     if bar is not None:
         bar.close()
     return int(run.acc[ACC_STEPS] - steps_before)
@@ -552,8 +587,9 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
                    max_steps, progress, label, dt_info)
     t_tr_done = float(run.acc[ACC_T]) if code != _int.RK4 else int(round(t_transient / h)) * h
     run.acc[ACC_T] = 0.0
-    _run_measurement(rhs, jac, n, m, run, p, code, float(rtol), float(atol), hmin, float(limit), float(tau), n_ren,
-                     n_blocks, max_steps, progress, label, dt_info)
+    t_meas = n_ren * tau if code == _int.RK4 else float(t_total)
+    _run_measurement(rhs, jac, n, m, run, p, code, float(rtol), float(atol), hmin, float(limit), float(tau), t_meas,
+                     n_ren, n_blocks, max_steps, progress, label, dt_info)
     summary = _summarise(run, n, m, n_blocks, rel_tol, label, dt_info, warn_sum_rule)
     steps = int(run.acc[ACC_STEPS])
     return LyapunovSpectrum(**summary, t_transient=t_tr_done, t_total=float(run.block_times.sum()), dt=h,
@@ -575,8 +611,8 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
     (default 200 periods) discarded from ``y0`` (default: the system's start state,
     for the brake :func:`brakelib.model.initial_state`), then ``t_total`` (default
     1000 periods) measured. ``method`` "dopri5" (adaptive; the default unless ``dt``
-    is given) with ``rtol``/``atol`` (default: the system's, see
-    :attr:`System.rtol`), or "rk4" with the fixed step ``dt`` (default the system's
+    is given) with ``rtol`` (default :data:`RTOL`) and ``atol`` (default the
+    system's :attr:`System.atol` scaled by rtol / :attr:`System.rtol`), or "rk4" with the fixed step ``dt`` (default the system's
     step; for the brake :func:`brakelib.model.default_dt`, the stick-zone stability
     limit). Adaptive runs start from the system's step and renormalise every
     ``renorm_every`` system steps (``renorm_interval`` in s overrides). ``n_vectors``
@@ -591,9 +627,12 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
         raise ValueError(f"y0={y0!r}: must be {sys_.n} numbers ({', '.join(sys_.state_names)})")
     if renorm_interval is None and method != "rk4":
         renorm_interval = renorm_every * sys_.dt
+    rtol = RTOL if rtol is None else rtol
+    if atol is None:
+        atol = sys_.atol * rtol / sys_.rtol if sys_.rtol > 0 else sys_.atol
     return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=sys_.seconds(t_transient, "t_transient"),
                                     t_total=sys_.seconds(t_total, "t_total"), dt=dt, method=method,
-                                    rtol=sys_.rtol if rtol is None else rtol, atol=sys_.atol if atol is None else atol,
+                                    rtol=rtol, atol=atol,
                                     renorm_every=renorm_every, renorm_interval=renorm_interval, n_blocks=n_blocks,
                                     limit=sys_.limit, n_running=n_running, rel_tol=rel_tol, n_vectors=n_vectors,
                                     progress=progress, label=sys_.label)
@@ -607,13 +646,14 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
 
 
 @njit(cache=False, parallel=True)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
-def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks,
+def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks,
                           max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
     """One compiled call over a batch of parameter points (numba ``prange``): point
     i runs :func:`transient_kernel` over t_tr[i] then :func:`lyapunov_kernel` over
-    n_ren[i] intervals of tau[i], on its own rows of every array (Z (B, n + n m), P
+    t_to[i] in intervals of tau[i], on its own rows of every array (Z (B, n + n m), P
     (B, npar), WS (B, 10, dim), JJ (B, n, n), BS (B, n_blocks, m), BT (B, n_blocks),
-    RUN (B, R, m), RUNT (B, R), LOGS (B, m), ACC (B, ACC_SIZE), STATUS (B,)). The same
+    RUN (B, R, m), RUNT (B, R), LOGS (B, m), ACC (B, ACC_SIZE), STATUS (B,); atol
+    (B,) per point). The same
     arithmetic as the serial calls, so the results are identical."""
     for i in prange(Z.shape[0]):
         z = Z[i]
@@ -621,15 +661,15 @@ def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit,
         _int.init_workspace(rhs, jac, n, 0, y, P[i], WS[i], JJ[i])
         st = _int.OK
         if t_tr[i] > 0.0:
-            st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol, hmin[i], limit[i], t_tr[i], t_tr[i],
+            st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol[i], hmin[i], limit[i], t_tr[i], t_tr[i],
                                   max_steps, WS[i], JJ[i], ACC[i])
         if st == _int.OK:
             ACC[i, ACC_T] = 0.0
             reset_tangent(z, n, m)
             _int.init_workspace(rhs, jac, n, m, z, P[i], WS[i], JJ[i])
-            st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol, hmin[i], limit[i], tau[i], 0,
-                                 n_ren[i], n_ren[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i], RUNT[i],
-                                 LOGS[i], ACC[i])
+            st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol[i], hmin[i], limit[i], tau[i], t_to[i],
+                                 n_ren[i], n_ren[i], t_to[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i],
+                                 RUNT[i], LOGS[i], ACC[i])
         STATUS[i] = st
 
 
@@ -659,14 +699,16 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
         raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{n}")
     if int(n_blocks) < 2:
         raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
-    rt = s0.rtol if rtol is None else rtol
-    at = s0.atol if atol is None else atol
-    _int.check_tolerances(rt, at)
+    rt = RTOL if rtol is None else rtol
+    ats = np.array([s.atol * rt / s.rtol if atol is None else float(atol) for s in syss])
+    for at in ats:
+        _int.check_tolerances(rt, at)
     t_tr = np.array([s.seconds(t_transient, "t_transient") for s in syss])
     t_to = np.array([s.seconds(t_total, "t_total") for s in syss])
     if np.any(t_to <= 0):
         raise ValueError(f"t_total={t_total!r}: must be > 0")
     tau = np.array([renorm_every * s.dt for s in syss])
+
     n_ren = np.maximum(np.round(t_to / tau).astype(np.int64), int(n_blocks))
     R = max(1, min(int(n_running), int(n_ren.min())))
     runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, int(n_blocks), R, s.dt)
@@ -682,7 +724,8 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     hmin = 1e-14 * np.maximum(t_tr + t_to, 1e-300)
     limit = np.array([float(s.limit) for s in syss])
     kern = _kernels.kernel("lyapunov_batch", lyapunov_batch_kernel, s0.rhs, s0.jac, n)
-    kern(m, Z, Pm, _int.DOPRI5, float(rt), float(at), hmin, limit, t_tr, tau, n_ren, int(n_blocks), budget.MAX_STEPS,
+    kern(m, Z, Pm, _int.DOPRI5, float(rt), ats, hmin, limit, t_tr, tau, t_to, n_ren, int(n_blocks),
+         budget.MAX_STEPS,
          WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
     out = []
     for i, s in enumerate(syss):
@@ -696,6 +739,6 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
         summary = _summarise(run, n, m, int(n_blocks), rel_tol, s.label, f"rtol = {rt:.3g}")
         out.append(LyapunovSpectrum(**summary, t_transient=float(t_tr[i]), t_total=float(BT[i].sum()), dt=s.dt,
                                     renorm_every=int(renorm_every), n_blocks=int(n_blocks), steps=int(ACC[i, ACC_STEPS]),
-                                    final_state=Z[i, :n].copy(), method="dopri5", rtol=float(rt), atol=float(at),
+                                    final_state=Z[i, :n].copy(), method="dopri5", rtol=float(rt), atol=float(ats[i]),
                                     renorm_interval=float(tau[i]), n_vectors=m))
     return out

@@ -24,20 +24,20 @@ def brake_transient_kernel(y, p, method, rtol, atol, hmin, limit, t_stop, t_end,
 
 
 @njit(cache=True)
-def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren, n_blocks, max_steps, ws, J,
-                          block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
+def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren, r_stop, t_stop, n_blocks,
+                          max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
     """:func:`brakelib.dynamics.lyapunov.lyapunov_kernel` for eqs. (1)-(5)."""
-    return lyapunov_kernel(_eq.rhs, _eq.jac, 4, m, z, p, method, rtol, atol, hmin, limit, tau, r0, r1, n_ren,
-                           n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out,
-                           logs, acc)
+    return lyapunov_kernel(_eq.rhs, _eq.jac, 4, m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren,
+                           r_stop, t_stop, n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out,
+                           running_t_out, logs, acc)
 
 
 @njit(cache=True, parallel=True)
-def brake_lyapunov_batch_kernel(m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks, max_steps, WS,
-                                JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
+def brake_lyapunov_batch_kernel(m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks, max_steps,
+                                WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
     """:func:`brakelib.dynamics.lyapunov.lyapunov_batch_kernel` for eqs. (1)-(5)."""
-    lyapunov_batch_kernel(_eq.rhs, _eq.jac, 4, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, n_ren, n_blocks,
-                          max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
+    lyapunov_batch_kernel(_eq.rhs, _eq.jac, 4, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren,
+                          n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
 
 
 @njit(cache=True)
