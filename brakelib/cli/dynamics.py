@@ -15,6 +15,7 @@ import warnings
 import numpy as np
 
 from brakelib.dynamics import budget
+from brakelib.dynamics.system import Periods
 from . import UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
 from .validate import SWEEPABLE, integer, number
 
@@ -24,6 +25,67 @@ _JSON_WIDTH = 9 * 3
 #: Upper bound of the section points, sweep steps and onset evaluations one
 #: command may ask for (each one integrates at least a natural period).
 MAX_COUNT = 10**7
+
+
+def horizon(option: str, *, lo_open: bool = False):
+    """An argparse ``type`` for a horizon: seconds ("300") or a count of the brake's
+    squeal periods ("200p"), returned as a float or a
+    :class:`brakelib.dynamics.system.Periods`."""
+    from brakelib.dynamics.system import Periods
+
+    secs = number(option, lo=0, lo_open=lo_open, unit="s")
+    count = number(option, lo=0, lo_open=lo_open, unit="squeal periods")
+
+    def parse(text: str):
+        t = text.strip().lower()
+        for suffix in ("periods", "period", "p"):
+            if t.endswith(suffix) and t[:-len(suffix)].strip():
+                return Periods(count(t[:-len(suffix)].strip()))
+        return secs(text)
+
+    parse.__name__ = option
+    return parse
+
+
+def _seconds(prm, args, *names) -> float:
+    """Turn the Periods among ``args.<names>`` into seconds of this brake (in place);
+    returns the brake's squeal period, s."""
+    from brakelib.dynamics.system import Periods
+
+    sys_ = prm.as_system()
+    for name in names:
+        v = getattr(args, name)
+        if isinstance(v, Periods):
+            setattr(args, name, sys_.seconds(v))
+    return float(sys_.time_scale)
+
+
+def _announce(command: str, prm, span: float, period: float, steps: float, method: str) -> None:
+    """Before a long run (over 100 squeal periods) say on stderr what it will do."""
+    import sys
+
+    if span > 100 * period:
+        print(f"{command}: {span:.6g} s of model time = {span / period:.4g} squeal periods (T = {period:.4g} s); "
+              f"expected ~{steps:.3g} {method} steps", file=sys.stderr)
+
+
+def _expected_steps(prm, span: float, dt: float, method: str, n_vectors: int | None, rtol) -> float:
+    """RK4: span / dt. Adaptive: extrapolated from a probe of 5 squeal periods."""
+    if method == "rk4":
+        return span / dt
+    from brakelib.dynamics.lyapunov import lyapunov_spectrum
+    from brakelib.dynamics.system import Periods
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        probe = lyapunov_spectrum(prm, 0.0, Periods(5), n_vectors=n_vectors, rtol=rtol)
+    return probe.steps / probe.t_total * span
+
+
+def _progress(args) -> bool:
+    import sys
+
+    return sys.stderr.isatty() if args.progress is None else args.progress
 
 
 def _run(fn, *a, **k):
@@ -174,7 +236,9 @@ def _lyapunov(args):
     from brakelib.dynamics.lyapunov import lyapunov_spectrum
 
     prm = params_from_args(args)
+    period = _seconds(prm, args, "t_transient", "t_total")
     dt = _default_dt(prm, args.dt)
+    method = args.method or ("rk4" if args.dt is not None else "dopri5")
     _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total",
                    user_dt=args.dt is not None, per_step=5)
     steps = args.t_total / dt
@@ -182,8 +246,11 @@ def _lyapunov(args):
         raise UsageError(f"--n-blocks={args.n_blocks} blocks of --renorm-every={args.renorm_every} steps need "
                          f"{args.renorm_every * args.n_blocks} steps, more than the {int(steps)} steps of --t-total="
                          f"{args.t_total:g} s with dt={dt:.3g} s; lengthen --t-total or lower them")
-    r = _run(lyapunov_spectrum, prm, t_transient=args.t_transient, t_total=args.t_total, dt=dt,
-             renorm_every=args.renorm_every, n_blocks=args.n_blocks)
+    span = args.t_transient + args.t_total
+    _announce("lyapunov", prm, span, period, _expected_steps(prm, span, dt, method, None, args.rtol), method)
+    r = _run(lyapunov_spectrum, prm, t_transient=args.t_transient, t_total=args.t_total,
+             dt=dt if method == "rk4" else None, method=method, rtol=args.rtol,
+             renorm_every=args.renorm_every, n_blocks=args.n_blocks, progress=_progress(args))
     payload = {**r.as_dict(), "lambda1": r.lambda1, "brake": args.brake, "params": prm.as_dict()}
     n = r.exponents.size
     _write_csv(args.csv, ["time"] + [f"lambda_{i + 1}" for i in range(n)],
@@ -222,11 +289,13 @@ def _poincare(args):
     from brakelib.model.equations import stick_rate
 
     prm = params_from_args(args)
+    _seconds(prm, args, "t_transient")
     dt = _default_dt(prm, args.dt)
     _section_budget(prm, args, dt)
-    budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
+    if args.method == "rk4" or args.dt is not None:
+        budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
     sec = _run(poincare_section, prm, args.plane, args.value, args.direction, t_transient=args.t_transient,
-               n_points=args.n_points, dt=dt)
+               n_points=args.n_points, dt=args.dt, method=args.method, rtol=args.rtol)
     per = estimate_period(sec.points, sec.index)
     ret = float(np.mean(np.diff(sec.times))) if len(sec) >= 2 else None
     payload = {"plane": sec.plane, "value": sec.value, "direction": sec.direction, "times": sec.times,
@@ -275,13 +344,16 @@ def _bifurcation(args):
     if lo > hi:
         raise UsageError(f"--range {lo:g} {hi:g}: need LO <= HI")
     _sweep_values(prm, args.param, lo, hi)
+    _seconds(prm, args, "t_transient")
     dt = _default_dt(prm, args.dt)
     _section_budget(prm, args, dt, count=args.steps)
-    budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
+    if args.method == "rk4" or args.dt is not None:
+        budget.stability_warning(dt, stick_rate(prm), name="--dt", stacklevel=2)
     values = np.linspace(lo, hi, args.steps)
     d = _run(bifurcation_diagram, prm, args.param, values, plane=args.plane, plane_value=args.value,
-             direction=args.direction, t_transient=args.t_transient, n_points=args.n_points, dt=dt,
-             lyapunov=args.lyapunov, continuation=args.continuation)
+             direction=args.direction, t_transient=args.t_transient, n_points=args.n_points, dt=args.dt,
+             lyapunov=args.lyapunov, lyap_t_total=args.lyap_t_total, continuation=args.continuation,
+             method=args.method, rtol=args.rtol, progress=_progress(args))
     payload = {"param": d.param, "values": d.values, "periods": d.periods, "labels": d.labels,
                "lambda1": d.lambda1 if args.lyapunov else None,
                "lambda1_reason": None if args.lyapunov else "not computed (use --lyapunov)",
@@ -313,15 +385,21 @@ def _onset(args):
     if not lo < hi:
         raise UsageError(f"--range {lo:g} {hi:g}: need LO < HI")
     _sweep_values(prm, args.param, lo, hi)
+    period = _seconds(prm, args, "t_transient", "t_total")
     dt = _default_dt(prm, args.dt)
+    method = args.method or ("rk4" if args.dt is not None else "dopri5")
     n_eval = args.n_coarse + max(0, math.ceil(math.log2(max((hi - lo) / args.tol, 1.0))))
     _check_horizon(prm, dt, args.t_transient + args.t_total, option="--t-transient + --t-total",
                    user_dt=args.dt is not None, per_step=5)
     budget.check_steps((args.t_transient + args.t_total) * n_eval, dt, per_step=5,
                        name=f"{n_eval} spectra (--n-coarse, --tol) of --t-transient + --t-total")
     above = args.param != "damping" if args.chaos_below is None else not args.chaos_below
+    span = (args.t_transient + args.t_total) * n_eval
+    _announce(f"onset ({n_eval} evaluations)", prm, span, period,
+              _expected_steps(prm, span, dt, method, 1, args.rtol), method)
     r = _run(chaos_onset, prm, args.param, lo, hi, chaos_above=above, n_coarse=args.n_coarse, tol=args.tol,
-             t_transient=args.t_transient, t_total=args.t_total, dt=dt)
+             t_transient=args.t_transient, t_total=args.t_total, dt=dt if method == "rk4" else None,
+             method=method, rtol=args.rtol, progress=_progress(args))
     payload = {**r.as_dict(), "brake": args.brake, "params": prm.as_dict()}
     if not r.found:
         payload["value_reason"] = r.reason
@@ -331,7 +409,18 @@ def _onset(args):
                   f"brake: {args.brake}\nno onset found: {r.reason}"))
 
 
-_DT_HELP = "fixed RK4 step, s (default: the brake's default_dt, min(T/1600, 1/stick rate))"
+_DT_HELP = ("fixed RK4 step, s (default: the brake's default_dt, min(T/1600, 1/stick rate)); giving it selects "
+            "rk4 unless --method says otherwise")
+_HORIZON = "; seconds, or squeal periods with a p suffix (e.g. 200p)"
+
+
+def _engine_opts(p, rtol_help: str):
+    p.add_argument("--method", choices=["dopri5", "rk4"], default=None,
+                   help="integrator (default: adaptive dopri5, or rk4 when --dt is given)")
+    p.add_argument("--rtol", type=number("--rtol", lo=1e-15, hi=1, hi_open=True), default=None,
+                   help=f"relative tolerance of dopri5 ({rtol_help})")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="tqdm progress bars on stderr (default: when stderr is a terminal)")
 
 
 def _section_opts(p):
@@ -341,9 +430,10 @@ def _section_opts(p):
     p.add_argument("--direction", type=int, default=1, choices=[-1, 0, 1], help="crossing direction (0 = both)")
     p.add_argument("--n-points", type=integer("--n-points", lo=1, hi=MAX_COUNT), default=128,
                    help="section points to collect")
-    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
-                   help="discarded time, s")
+    p.add_argument("--t-transient", type=horizon("--t-transient"), default=Periods(200),
+                   help="discarded time" + _HORIZON)
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
+    _engine_opts(p, "default: the brake's, 1e-6")
 
 
 def _sweep_param(p, extra: str):
@@ -368,11 +458,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("lyapunov", help="full Lyapunov spectrum (1/s) and Kaplan-Yorke dimension")
     add_param_options(p)
     add_file_options(p)
-    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
-                   help="discarded time, s")
-    p.add_argument("--t-total", type=number("--t-total", lo=0, lo_open=True, unit="s"), default=1500.0,
-                   help="measured time after the transient, s")
+    p.add_argument("--t-transient", type=horizon("--t-transient"), default=Periods(200),
+                   help="discarded time" + _HORIZON)
+    p.add_argument("--t-total", type=horizon("--t-total", lo_open=True), default=Periods(1000),
+                   help="measured time after the transient" + _HORIZON)
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
+    _engine_opts(p, "default 1e-4 for spectra")
     p.add_argument("--renorm-every", type=integer("--renorm-every", lo=1, hi=MAX_COUNT), default=10,
                    help="steps between Gram-Schmidt")
     p.add_argument("--n-blocks", type=integer("--n-blocks", lo=2, hi=MAX_COUNT), default=20,
@@ -393,6 +484,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="parameter range")
     p.add_argument("--steps", type=integer("--steps", lo=1, hi=MAX_COUNT), default=11, help="values in the range")
     p.add_argument("--lyapunov", action="store_true", help="also compute lambda_1 to label aperiodic motion")
+    p.add_argument("--lyap-t-total", type=horizon("--lyap-t-total", lo_open=True), default=Periods(700),
+                   help="time over which --lyapunov averages lambda_1" + _HORIZON)
     p.add_argument("--continuation", action="store_true", help="start each value from the previous final state")
     _section_opts(p)
     p.set_defaults(func=_bifurcation)
@@ -408,9 +501,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="bisection tolerance on the parameter")
     p.add_argument("--chaos-below", action="store_true", default=None,
                    help="chaos below the onset (default: only for --param damping)")
-    p.add_argument("--t-transient", type=number("--t-transient", lo=0, unit="s"), default=300.0,
-                   help="discarded time per evaluation, s")
-    p.add_argument("--t-total", type=number("--t-total", lo=0, lo_open=True, unit="s"), default=1000.0,
-                   help="measured time per evaluation, s")
+    p.add_argument("--t-transient", type=horizon("--t-transient"), default=Periods(200),
+                   help="discarded time per evaluation" + _HORIZON)
+    p.add_argument("--t-total", type=horizon("--t-total", lo_open=True), default=Periods(700),
+                   help="measured time per evaluation" + _HORIZON)
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
+    _engine_opts(p, "default 1e-4 for spectra")
     p.set_defaults(func=_onset)

@@ -100,8 +100,8 @@ def gram_schmidt(z, n, m, logs):
 
 # Resumable kernel state, a float64 array ``acc`` carried between chunked calls (so
 # that a progress bar or a chunked run gives bit-identical results):
-ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN, ACC_R = range(6)
-ACC_SIZE = 6
+ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN, ACC_R, ACC_HMAX = range(7)
+ACC_SIZE = 7
 
 
 @njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
@@ -172,8 +172,10 @@ def _trace(J, n):
 def _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_steps, ws, J, acc):
     """Integrate state + m tangent vectors over one renormalisation interval: RK4
     round(tau / h) fixed steps, DOPRI5 steps until at least ``tau`` has elapsed
-    (never shortened: an interval shorter than the step is one step). Adds the time integral of trace J (at each step's end point,
-    where the last stage left J) to acc[ACC_TRACE]. Returns (status, elapsed)."""
+    (never shortened: an interval shorter than the step is one step; steps at most
+    acc[ACC_HMAX], so that every block of the measurement gets intervals). Adds the
+    time integral of trace J (at each step's end point, where the last stage left J)
+    to acc[ACC_TRACE]. Returns (status, elapsed)."""
     h = acc[ACC_H]
     elapsed = 0.0
     tr = 0.0
@@ -193,7 +195,8 @@ def _interval(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, max_st
             if acc[ACC_STEPS] + steps >= max_steps:
                 status = _int.STEP_LIMIT
                 break
-            h_taken, h = _int._dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, True)
+            h_taken, h = _int._dopri_step(rhs, jac, n, m, z, p, min(h, acc[ACC_HMAX]), rtol, atol, hmin, ws, J,
+                                          True)
             if h_taken < 0:
                 status = _int.STEP_UNDERFLOW
                 break
@@ -422,6 +425,7 @@ def _new_run(y0, n, m, n_blocks, n_running, h) -> _Run:
     ws, J = _int.new_workspace(n, m)
     acc = np.zeros(ACC_SIZE)
     acc[ACC_H] = h
+    acc[ACC_HMAX] = math.inf
     return _Run(z=z, ws=ws, J=J, block_sums=np.zeros((n_blocks, m)), block_times=np.zeros(n_blocks),
                 running=np.zeros((n_running, m)), running_t=np.zeros(n_running), logs=np.zeros(m), acc=acc)
 
@@ -573,6 +577,8 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
         tau = renorm_every * h if renorm_interval is None else float(renorm_interval)
         if not (math.isfinite(tau) and tau > 0):
             raise ValueError(f"renorm_interval={renorm_interval!r}: must be finite and > 0")
+        # every block must see interval starts: intervals and steps at most half a block
+        tau = min(tau, t_total / (2 * n_blocks))
         n_ren = max(int(round(t_total / tau)), n_blocks)
     if renorm_interval is not None and code == _int.RK4:
         renorm_every = max(1, int(round(float(renorm_interval) / h)))
@@ -583,6 +589,8 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     dt_info = f"dt = {h:.3g}" if code == _int.RK4 else f"rtol = {rtol:.3g}, atol = {atol:.3g}"
     n_running = max(1, min(int(n_running), n_ren))
     run = _new_run(y0, n, m, n_blocks, n_running, h)
+    if code != _int.RK4:
+        run.acc[ACC_HMAX] = t_total / (2 * n_blocks)
     _run_transient(rhs, jac, n, run, p, code, float(rtol), float(atol), hmin, float(limit), float(t_transient),
                    max_steps, progress, label, dt_info)
     t_tr_done = float(run.acc[ACC_T]) if code != _int.RK4 else int(round(t_transient / h)) * h
@@ -707,7 +715,7 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     t_to = np.array([s.seconds(t_total, "t_total") for s in syss])
     if np.any(t_to <= 0):
         raise ValueError(f"t_total={t_total!r}: must be > 0")
-    tau = np.array([renorm_every * s.dt for s in syss])
+    tau = np.minimum([renorm_every * s.dt for s in syss], t_to / (2 * int(n_blocks)))
 
     n_ren = np.maximum(np.round(t_to / tau).astype(np.int64), int(n_blocks))
     R = max(1, min(int(n_running), int(n_ren.min())))
@@ -719,6 +727,7 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     BS, BT = np.zeros((B, int(n_blocks), m)), np.zeros((B, int(n_blocks)))
     RUN, RUNT, LOGS = np.zeros((B, R, m)), np.zeros((B, R)), np.zeros((B, m))
     ACC = np.stack([r.acc for r in runs])
+    ACC[:, ACC_HMAX] = t_to / (2 * int(n_blocks))
     STATUS = np.zeros(B, dtype=np.int64)
     Pm = np.stack([np.ascontiguousarray(s.p, dtype=float) for s in syss])
     hmin = 1e-14 * np.maximum(t_tr + t_to, 1e-300)
