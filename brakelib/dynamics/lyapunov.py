@@ -633,6 +633,8 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
     y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
     if y.shape != (sys_.n,):
         raise ValueError(f"y0={y0!r}: must be {sys_.n} numbers ({', '.join(sys_.state_names)})")
+    if method == "rk4":
+        sys_.check_fixed_step(dt)
     if renorm_interval is None and method != "rk4":
         renorm_interval = renorm_every * sys_.dt
     rtol = RTOL if rtol is None else rtol

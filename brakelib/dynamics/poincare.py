@@ -216,6 +216,8 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
     value = default_plane_value(sys_, name) if value is None else value
     method = "rk4" if (method is None and dt is not None) else (method or "dopri5")
     dt = sys_.dt if dt is None else float(dt)
+    if method == "rk4":
+        sys_.check_fixed_step(dt)
     y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
     t_transient = sys_.seconds(t_transient, "t_transient")
     if t_total is None and n_points is not None:

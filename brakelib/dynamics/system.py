@@ -56,7 +56,9 @@ class System:
     by them); ``plane_defaults``: default section values by coordinate name;
     ``equilibrium``: a fixed point if known (sections through it), else None;
     ``label``: how messages name the system; ``rtol``/``atol``: default tolerances of
-    the adaptive integrator (state units, scaled to the system).
+    the adaptive integrator (state units, scaled to the system); ``stiff_rate``: the
+    fastest decay rate (1/time unit) if known, else 0: a fixed RK4 step above its
+    stability limit warns (:func:`brakelib.dynamics.budget.stability_warning`).
     """
 
     rhs: Any
@@ -72,6 +74,7 @@ class System:
     label: str = "system"
     rtol: float = 1e-6
     atol: float = 1e-9
+    stiff_rate: float = 0.0
 
     @property
     def n(self) -> int:
@@ -89,6 +92,15 @@ class System:
         if not math.isfinite(v) or v < 0:
             raise ValueError(f"{name}={value!r}: must be finite and >= 0 (s, or Periods(n))")
         return v
+
+    def check_fixed_step(self, dt: float, stacklevel: int = 4) -> None:
+        """Warn when a fixed RK4 step ``dt`` exceeds the stability limit of
+        :attr:`stiff_rate`, naming the step that would be stable."""
+        if self.stiff_rate > 0:
+            from brakelib.dynamics import budget
+
+            budget.stability_warning(dt, self.stiff_rate, stacklevel=stacklevel,
+                                     what=f"the fastest decay of {self.label}")
 
     def plane_index(self, plane) -> tuple[int, str]:
         """Map a coordinate name or an index to (index, name), with a clear error."""

@@ -343,10 +343,13 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
         raise ValueError(f"t_end={t_end!r}: must be > 0 (s)")
     if not 0 <= t_transient < t_end:
         raise ValueError(f"t_transient={t_transient!r}: must satisfy 0 <= t_transient < t_end")
+    from brakelib.dynamics import budget
+
     code = _int.method_code(method)
     dt = default_dt(params) if dt is None else float(dt)
-    if not dt > 0:
-        raise ValueError(f"dt={dt!r}: must be > 0 (s)")
+    budget.check_step(dt, t_end)
+    if code == _int.RK4:
+        budget.check_steps(t_end, dt, name="t_end")
     y = initial_state(params) if y0 is None else np.array(y0, dtype=float)
     if y.shape != (NSTATE,) or not np.all(np.isfinite(y)):
         raise ValueError(f"y0={y0!r}: must be 4 finite numbers (y_a, y_b, v_a, v_b)")
@@ -389,6 +392,6 @@ def brake_system(params: Params):
 
     plane = preset_default(params, "plane_y_b")
     return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
-                  time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params), limit=blowup_limit(params), state_names=STATE_NAMES,
+                  time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params), stiff_rate=stick_rate(params), limit=blowup_limit(params), state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
                   label=f"{params.name}, mu_s={params.mu_s}")
