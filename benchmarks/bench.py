@@ -282,7 +282,7 @@ def issue9_rows(quick=False):
     L.lyapunov_spectrum(pts[0], 200.0, 300.0, n_vectors=1)
     out["map_point_serial_s"] = time.perf_counter() - t
     # Lorenz, 2100 time units, full spectrum
-    kw = dict(t_transient=0.0, t_total=2100.0, rtol=1e-4, atol=1e-6, renorm_interval=0.5)
+    kw = dict(t_transient=0.0, t_total=2100.0, rtol=1e-6, atol=1e-8, renorm_interval=0.1)
     L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, **{**kw, "t_total": 10.0})
     best = math.inf
     for _ in range(5):
@@ -471,7 +471,7 @@ def write(r, quick):
     lines.append(f"| brakelib RK4, default dt | compiled, inlined | {t_:.3f} | {st} | {4 * st} | {err(lam)} | "
                  f"{t_ / w * r['span']:.1f} s |")
     lam, t_, st = a["dopri5"]
-    lines.append(f"| brakelib DOPRI5 rtol 1e-8 atol 1e-10 (error on the state), GS every step | compiled, inlined | "
+    lines.append(f"| brakelib DOPRI5 rtol 1e-8 atol 1e-10 (error on state and tangent columns), GS every step | compiled, inlined | "
                  f"{t_:.4f} | {st} | ~{7 * st} | {err(lam)} | {t_ / w * r['span']:.2f} s |")
     for k, label in (("ivp_python", "Python closure: numba rhs/jac called from Python + numpy concatenate, J @ Q"),
                      ("ivp_numba", "numba-compiled f(t, z) (brakelib deriv) called from Python")):
@@ -512,10 +512,11 @@ def write(r, quick):
         f"{ivp[1]:.2f} s.",
         f"- Like for like (same algorithm, same tolerance): brakelib's DOPRI5 on the tangent system takes "
         f"{dp[2]} steps and {dp[1]:.4f} s against solve_ivp DOP853's {ivp[1]:.2f} s "
-        f"({ivp[1] / dp[1]:.0f}x), but errors {err(dp[0])} vs {err(ivp[0])} 1/s: our error norm is on the "
-        "state only, so the step is not limited by the stiff tangent contraction and lambda_4 is not resolved "
-        "(not usable for spectra as it stands). On the plain trajectory brakelib DOPRI5 vs solve_ivp "
-        f"RK45 (the same Dormand-Prince pair and controller): {t_dp[1]} vs {t45[1]} steps, "
+        f"({ivp[1] / dp[1]:.0f}x), with errors {err(dp[0])} vs {err(ivp[0])} 1/s: the error norm now covers "
+        "the tangent columns (issue 9), so the step resolves the stiff contraction and lambda_4 with it (before, "
+        "with the norm on the state only, lambda_4 was off by 6e+02 1/s). On the plain trajectory brakelib "
+        "DOPRI5 (PI step control since issue 9) vs solve_ivp "
+        f"RK45 (the same Dormand-Prince pair): {t_dp[1]} vs {t45[1]} steps, "
         f"{t45[0] / t_dp[0]:.0f}x faster; vs DOP853 {t853[0] / t_dp[0]:.0f}x; vs our own RK4 at the default step "
         f"{t_rk[0] / t_dp[0]:.1f}x faster at {t_rk[3] / max(t_dp[3], 1e-300):.2g}x the error.",
         "",

@@ -60,13 +60,14 @@ def _seconds(prm, args, *names) -> float:
     return float(sys_.time_scale)
 
 
-def _announce(command: str, prm, span: float, period: float, steps: float, method: str) -> None:
-    """Before a long run (over 100 squeal periods) say on stderr what it will do."""
+def _announce(command: str, prm, span: float, period: float, steps, method: str) -> None:
+    """Before a long run (over 100 squeal periods) say on stderr what it will do;
+    ``steps()`` estimates the step count (only called for a long run)."""
     import sys
 
     if span > 100 * period:
         print(f"{command}: {span:.6g} s of model time = {span / period:.4g} squeal periods (T = {period:.4g} s); "
-              f"expected ~{steps:.3g} {method} steps", file=sys.stderr)
+              f"expected ~{steps():.3g} {method} steps", file=sys.stderr)
 
 
 def _expected_steps(prm, span: float, dt: float, method: str, n_vectors: int | None, rtol) -> float:
@@ -247,7 +248,7 @@ def _lyapunov(args):
                          f"{args.renorm_every * args.n_blocks} steps, more than the {int(steps)} steps of --t-total="
                          f"{args.t_total:g} s with dt={dt:.3g} s; lengthen --t-total or lower them")
     span = args.t_transient + args.t_total
-    _announce("lyapunov", prm, span, period, _expected_steps(prm, span, dt, method, None, args.rtol), method)
+    _announce("lyapunov", prm, span, period, lambda: _expected_steps(prm, span, dt, method, None, args.rtol), method)
     r = _run(lyapunov_spectrum, prm, t_transient=args.t_transient, t_total=args.t_total,
              dt=dt if method == "rk4" else None, method=method, rtol=args.rtol,
              renorm_every=args.renorm_every, n_blocks=args.n_blocks, progress=_progress(args))
@@ -396,7 +397,7 @@ def _onset(args):
     above = args.param != "damping" if args.chaos_below is None else not args.chaos_below
     span = (args.t_transient + args.t_total) * n_eval
     _announce(f"onset ({n_eval} evaluations)", prm, span, period,
-              _expected_steps(prm, span, dt, method, 1, args.rtol), method)
+              lambda: _expected_steps(prm, span, dt, method, 1, args.rtol), method)
     r = _run(chaos_onset, prm, args.param, lo, hi, chaos_above=above, n_coarse=args.n_coarse, tol=args.tol,
              t_transient=args.t_transient, t_total=args.t_total, dt=dt if method == "rk4" else None,
              method=method, rtol=args.rtol, progress=_progress(args))

@@ -36,9 +36,8 @@ calls, and it cannot prune them across a call to a compiled function that may ra
 Every array argument or row view (``ws[0]``, ``z[:n]``) handed across such a call
 costs an atomic incref/decref pair, which on a 20-dim tangent step was half the run
 time. Hence :func:`deriv`, :func:`init_workspace`, :func:`rk4_step`,
-:func:`_dopri_try` and :func:`advance` are inlined into their callers at the numba-IR
-level (``inline="always"``); only the DOPRI5 branch of :func:`advance`
-(:func:`_dopri_step`) stays a separate function, to bound compile time. For the same
+:func:`_dopri_try`, :func:`_dopri_step`, :func:`advance` and :func:`advance_to` are
+inlined into their callers at the numba-IR level (``inline="always"``). For the same
 reason a system's ``rhs``/``jac`` that divide should be compiled with
 ``error_model="numpy"`` (under the default "python" model every float division may
 raise ZeroDivisionError); :mod:`brakelib.model` does so. Results are unchanged bit
@@ -70,7 +69,7 @@ STATUS_MESSAGES = {
     "the requested tolerance",
 }
 
-WS_ROWS = 10
+WS_ROWS = 11  # ws[10, 0]: the previous accepted error norm (PI step control)
 
 # Kernels that take the system functions (rhs, jac) as arguments are not cached on
 # disk: numba keys their cache entries on the *identity* of the dispatcher objects,
@@ -245,8 +244,8 @@ def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     first try; the step is shrunk until the error norm is <= 1). A DOPRI5 step that
     cannot be accepted above ``hmin`` returns h_taken = -1.
 
-    Inlined into the caller (numba IR inlining) together with the RK4 step: see
-    "Performance" in the module docstring. The DOPRI5 step is a separate function.
+    Inlined into the caller (numba IR inlining): see "Performance" in the module
+    docstring.
     """
     if method == RK4:
         rk4_step(rhs, jac, n, m, z, p, h, ws, J)
@@ -256,19 +255,31 @@ def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, frame):
-    """The DOPRI5 branch of :func:`advance` (trial steps until one is accepted)."""
+    """The DOPRI5 branch of :func:`advance`: trial steps until one is accepted, with
+    Hairer's PI step-size control (dopri5.f: exponents 0.2 - 0.75 beta and beta =
+    0.04, safety 0.9, step ratio in [0.2, 10], no growth right after a rejection),
+    which damps the accept/reject oscillation at the stability boundary of a stiff
+    zone. The previous accepted error norm lives in ws[10, 0] (0 = none yet)."""
     dim = z.shape[0]
+    rejected = False
     while True:
         err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol, frame)
+        fac11 = err ** 0.17
         if err <= 1.0:
-            fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-0.2)))
+            old = ws[10, 0] if ws[10, 0] > 0.0 else 1e-4
+            fac = max(0.1, min(5.0, fac11 / old ** 0.04 / 0.9))
+            h_next = h / fac
+            if rejected:
+                h_next = min(h_next, h)
+            ws[10, 0] = max(err, 1e-4)
             for i in range(dim):
                 ws[8, i] = z[i]
                 ws[9, i] = ws[0, i]
                 z[i] = ws[7, i]
                 ws[0, i] = ws[6, i]
-            return h, h * fac
-        h = h * max(0.2, 0.9 * err ** (-0.2))
+            return h, h_next
+        rejected = True
+        h = h / min(5.0, fac11 / 0.9)
         if h < hmin:
             return -1.0, h
 

@@ -1,11 +1,23 @@
 """Lyapunov spectra (all n exponents) by the variational equations, section 2.3 / 3.
 
 Method (Benettin et al. 1980; Wolf et al. 1985, the paper's ref. [42]): integrate the
-state y and m = n tangent vectors Q, dQ/dt = J(y) Q, with the one integrator core's
-RK4 step :func:`brakelib.integrate.rk4_step` (what :func:`~brakelib.integrate.advance`
-runs for RK4), and re-orthonormalise Q by modified Gram-Schmidt every ``renorm_every``
-steps. The logarithms of the Gram-Schmidt norms (the diagonal of R in Q R), summed over
-time and divided by the elapsed time, converge to the exponents lambda_1 >= ... >= lambda_n.
+state y and m tangent vectors Q, dQ/dt = J(y) Q, with the one integrator core
+(:mod:`brakelib.dynamics.integrate`), and re-orthonormalise Q by modified Gram-Schmidt
+on a time interval. The logarithms of the Gram-Schmidt norms (the diagonal of R in
+Q R), summed over time and divided by the elapsed time, converge to the exponents
+lambda_1 >= ... >= lambda_m (m = n: the spectrum; m = 1: lambda_1 alone, the cheap
+indicator of maps and onsets; :func:`lyapunov_batch` runs many parameter points in one
+parallel compiled call).
+
+Integrators. Default: the adaptive Dormand-Prince 5(4) pair, its error norm covering
+the state and the tangent columns in the re-orthonormalised frame, tolerance
+:data:`RTOL`; Gram-Schmidt every ``renorm_every`` x the system's step (for the brake
+10 default_dt, ~1 ms for the fundamental model), whichever number of steps that is.
+``method="rk4"`` (the default when a fixed step ``dt`` is given): classical RK4 with
+Gram-Schmidt every ``renorm_every`` steps, as before. The kernel is split into named,
+resumable steps (:func:`transient_kernel`, :func:`_interval`, :func:`gram_schmidt`,
+:func:`_record_running`, :func:`lyapunov_kernel`); chunked calls, which feed the tqdm
+progress bars, give the same numbers bit for bit.
 
 Units. :attr:`LyapunovSpectrum.exponents` are natural-log rates, 1/s:
 d = d_0 e^(lambda t). Eq. (16) of the paper is written in base 2, d = d_0 2^(lambda t),
@@ -27,10 +39,11 @@ statistical error for chaotic motion; the zero exponent of a flow converges like
 
 Step size. The stick zone is stiff, and its rate scales with the *instantaneous*
 contact load N + F_N, which for the real brake (k_H = 1.1e9 N/m) is many times N:
-:func:`brakelib.model.default_dt` (based on N) is then too large for the variational
-equations (the contraction exponent and even lambda_1 change with dt). A
-``RuntimeWarning`` is raised when sum(exponents) and ``trace_mean`` disagree by more
-than ``SUM_RULE_TOL``; the real brake needs about default_dt / 8.
+with RK4, :func:`brakelib.model.default_dt` (based on N) is then too large for the
+variational equations (the contraction exponent and even lambda_1 change with dt;
+the real brake needs about default_dt / 8). The adaptive pair finds its own step
+there. A ``RuntimeWarning`` is raised when sum(exponents) and ``trace_mean`` disagree
+by more than ``SUM_RULE_TOL`` (full spectra only).
 
 Chaos test (:attr:`LyapunovSpectrum.chaotic`): lambda_1 > 2 stderr_1 + rel_tol |lambda_n|
 with ``rel_tol = 1e-4`` by default. The second term is a floor scaled to the fastest
@@ -518,6 +531,49 @@ def _summarise(run: _Run, n, m, n_blocks, rel_tol, label, dt_info, warn_sum_rule
                 chaos_threshold=thr, window_lambda1=w.copy(), sustained=sustained)
 
 
+def _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors, rtol, atol):
+    """Clear errors for bad horizons, start state, block and vector counts and
+    tolerances; returns (renorm_every, n_blocks, number of tangent vectors)."""
+    if not (isinstance(t_transient, (int, float, np.floating)) and t_transient >= 0 and math.isfinite(t_transient)):
+        raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
+    if not (isinstance(t_total, (int, float, np.floating)) and t_total > 0 and math.isfinite(t_total)):
+        raise ValueError(f"t_total={t_total!r}: must be finite and > 0")
+    if not np.all(np.isfinite(y0)):
+        raise ValueError("y0 must be finite")
+    renorm_every, n_blocks = int(renorm_every), int(n_blocks)
+    if renorm_every < 1:
+        raise ValueError(f"renorm_every={renorm_every!r}: must be >= 1")
+    if n_blocks < 2:
+        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
+    m = y0.size if n_vectors is None else int(n_vectors)
+    if not 1 <= m <= y0.size:
+        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{y0.size}")
+    _int.check_tolerances(rtol, atol)
+    return renorm_every, n_blocks, m
+
+
+def _intervals(code, h, t_transient, t_total, renorm_every, renorm_interval, n_blocks):
+    """(renorm_every, interval tau, number of intervals n_ren). RK4: tau is a whole
+    number of steps (``renorm_interval`` rounded to steps, else ``renorm_every``) and
+    the step count is checked against the budget; adaptive: tau = renorm_interval
+    (default renorm_every x the first step), at most half a block so that every
+    block gets intervals."""
+    from brakelib.dynamics import budget
+
+    if code == _int.RK4:
+        if renorm_interval is not None:
+            renorm_every = max(1, int(round(float(renorm_interval) / h)))
+        tau = renorm_every * h
+        n_ren = max(int(round(t_total / tau)), n_blocks)
+        budget.check_steps(t_transient + n_ren * tau, h, name="t_transient + t_total", per_step=1)
+        return renorm_every, tau, n_ren
+    tau = renorm_every * h if renorm_interval is None else float(renorm_interval)
+    if not (math.isfinite(tau) and tau > 0):
+        raise ValueError(f"renorm_interval={renorm_interval!r}: must be finite and > 0")
+    tau = min(tau, t_total / (2 * n_blocks))
+    return renorm_every, tau, max(int(round(t_total / tau)), n_blocks)
+
+
 def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: float, dt: float | None = None,
                              method: str | None = None, rtol: float = 1e-6, atol: float = 1e-9,
                              renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20,
@@ -548,42 +604,14 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     p = np.ascontiguousarray(p, dtype=float)
     method = _method(method, dt)
     code = _int.method_code(method)
-    if not (isinstance(t_transient, (int, float, np.floating)) and t_transient >= 0 and math.isfinite(t_transient)):
-        raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
-    if not (isinstance(t_total, (int, float, np.floating)) and t_total > 0 and math.isfinite(t_total)):
-        raise ValueError(f"t_total={t_total!r}: must be finite and > 0")
-    if not np.all(np.isfinite(y0)):
-        raise ValueError("y0 must be finite")
-    renorm_every, n_blocks = int(renorm_every), int(n_blocks)
-    if renorm_every < 1:
-        raise ValueError(f"renorm_every={renorm_every!r}: must be >= 1")
-    if n_blocks < 2:
-        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
-    m = n if n_vectors is None else int(n_vectors)
-    if not 1 <= m <= n:
-        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{n}")
-    _int.check_tolerances(rtol, atol)
+    renorm_every, n_blocks, m = _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors, rtol, atol)
     horizon = t_transient + t_total
     if dt is None:
         h = _int.initial_step(rhs, y0, p, horizon, rtol, atol)
     else:
         h = float(dt)
         budget.check_step(h, horizon)
-    if code == _int.RK4:
-        tau = renorm_every * h
-        n_ren = max(int(round(t_total / tau)), n_blocks)
-        budget.check_steps(t_transient + n_ren * tau, h, name="t_transient + t_total", per_step=1)
-    else:
-        tau = renorm_every * h if renorm_interval is None else float(renorm_interval)
-        if not (math.isfinite(tau) and tau > 0):
-            raise ValueError(f"renorm_interval={renorm_interval!r}: must be finite and > 0")
-        # every block must see interval starts: intervals and steps at most half a block
-        tau = min(tau, t_total / (2 * n_blocks))
-        n_ren = max(int(round(t_total / tau)), n_blocks)
-    if renorm_interval is not None and code == _int.RK4:
-        renorm_every = max(1, int(round(float(renorm_interval) / h)))
-        tau = renorm_every * h
-        n_ren = max(int(round(t_total / tau)), n_blocks)
+    renorm_every, tau, n_ren = _intervals(code, h, t_transient, t_total, renorm_every, renorm_interval, n_blocks)
     max_steps = budget.MAX_STEPS if max_steps is None else int(max_steps)
     hmin = 1e-14 * max(horizon, 1e-300)
     dt_info = f"dt = {h:.3g}" if code == _int.RK4 else f"rtol = {rtol:.3g}, atol = {atol:.3g}"
@@ -683,6 +711,18 @@ def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit,
         STATUS[i] = st
 
 
+def _batch_arrays(syss, y0s, n, m, n_blocks, R, t_to) -> dict:
+    """The per-point kernel arrays of :func:`lyapunov_batch_kernel`, stacked."""
+    runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, n_blocks, R, s.dt)
+            for i, s in enumerate(syss)]
+    B = len(syss)
+    A = {"Z": np.stack([r.z for r in runs]), "WS": np.stack([r.ws for r in runs]), "JJ": np.stack([r.J for r in runs]),
+         "BS": np.zeros((B, n_blocks, m)), "BT": np.zeros((B, n_blocks)), "RUN": np.zeros((B, R, m)),
+         "RUNT": np.zeros((B, R)), "LOGS": np.zeros((B, m)), "ACC": np.stack([r.acc for r in runs])}
+    A["ACC"][:, ACC_HMAX] = t_to / (2 * n_blocks)
+    return A
+
+
 def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, n_vectors: int = 1,
                    rtol: float | None = None, atol: float | None = None, renorm_every: int = 10,
                    n_blocks: int = 20, n_running: int = 50, rel_tol: float = 1e-4, y0s=None,
@@ -718,18 +758,10 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     if np.any(t_to <= 0):
         raise ValueError(f"t_total={t_total!r}: must be > 0")
     tau = np.minimum([renorm_every * s.dt for s in syss], t_to / (2 * int(n_blocks)))
-
     n_ren = np.maximum(np.round(t_to / tau).astype(np.int64), int(n_blocks))
     R = max(1, min(int(n_running), int(n_ren.min())))
-    runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, int(n_blocks), R, s.dt)
-            for i, s in enumerate(syss)]
-    Z = np.stack([r.z for r in runs])
-    WS = np.stack([r.ws for r in runs])
-    JJ = np.stack([r.J for r in runs])
-    BS, BT = np.zeros((B, int(n_blocks), m)), np.zeros((B, int(n_blocks)))
-    RUN, RUNT, LOGS = np.zeros((B, R, m)), np.zeros((B, R)), np.zeros((B, m))
-    ACC = np.stack([r.acc for r in runs])
-    ACC[:, ACC_HMAX] = t_to / (2 * int(n_blocks))
+    A = _batch_arrays(syss, y0s, n, m, int(n_blocks), R, t_to)
+    Z, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC = (A[k] for k in ("Z", "WS", "JJ", "BS", "BT", "RUN", "RUNT", "LOGS", "ACC"))
     STATUS = np.zeros(B, dtype=np.int64)
     Pm = np.stack([np.ascontiguousarray(s.p, dtype=float) for s in syss])
     hmin = 1e-14 * np.maximum(t_tr + t_to, 1e-300)
