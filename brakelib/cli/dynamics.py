@@ -16,7 +16,7 @@ import numpy as np
 
 from brakelib.dynamics import budget
 from brakelib.dynamics.system import Periods
-from . import UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
+from . import ComputationError, UsageError, add_file_options, add_param_options, emit, fmt, params_from_args
 from .validate import SWEEPABLE, integer, number
 
 #: Numbers per output sample as JSON text (9 series of ~24 characters): the size
@@ -31,8 +31,6 @@ def horizon(option: str, *, lo_open: bool = False):
     """An argparse ``type`` for a horizon: seconds ("300") or a count of the brake's
     squeal periods ("200p"), returned as a float or a
     :class:`brakelib.dynamics.system.Periods`."""
-    from brakelib.dynamics.system import Periods
-
     secs = number(option, lo=0, lo_open=lo_open, unit="s")
     count = number(option, lo=0, lo_open=lo_open, unit="squeal periods")
 
@@ -50,8 +48,6 @@ def horizon(option: str, *, lo_open: bool = False):
 def _seconds(prm, args, *names) -> float:
     """Turn the Periods among ``args.<names>`` into seconds of this brake (in place);
     returns the brake's squeal period, s."""
-    from brakelib.dynamics.system import Periods
-
     sys_ = prm.as_system()
     for name in names:
         v = getattr(args, name)
@@ -75,7 +71,6 @@ def _expected_steps(prm, span: float, dt: float, method: str, n_vectors: int | N
     if method == "rk4":
         return span / dt
     from brakelib.dynamics.lyapunov import lyapunov_spectrum
-    from brakelib.dynamics.system import Periods
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -90,11 +85,12 @@ def _progress(args) -> bool:
 
 
 def _run(fn, *a, **k):
-    """Call the library; its RuntimeError (a divergent integration) is an input error."""
+    """Call the library; its RuntimeError (a divergent integration) is an input error
+    (:func:`brakelib.cli.main` adds the parameters the user changed)."""
     try:
         return fn(*a, **k)
     except RuntimeError as e:
-        raise UsageError(str(e)) from None
+        raise ComputationError(str(e)) from None
 
 
 def _default_dt(prm, dt):
@@ -156,12 +152,15 @@ def _write_csv(path: str | None, header: list[str], rows) -> None:
     """Rows of numbers (or text) as CSV; a non-finite number is an empty field."""
     if path is None:
         return
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for row in rows:
-            w.writerow(["" if isinstance(x, float) and not math.isfinite(x) else
-                        (repr(float(x)) if isinstance(x, (float, np.floating)) else x) for x in row])
+    try:
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for row in rows:
+                w.writerow(["" if isinstance(x, float) and not math.isfinite(x) else
+                            (repr(float(x)) if isinstance(x, (float, np.floating)) else x) for x in row])
+    except OSError as e:
+        raise UsageError(f"--csv {path}: {e.strerror or e}") from None
 
 
 def _save_plot(path: str | None, draw) -> None:
@@ -179,6 +178,8 @@ def _save_plot(path: str | None, draw) -> None:
     fig = draw(plotting)
     try:
         fig.savefig(path, bbox_inches="tight")
+    except OSError as e:
+        raise UsageError(f"--plot {path}: {e.strerror or e}") from None
     finally:
         plt.close(fig)
 
