@@ -16,7 +16,9 @@ from brakelib.model.criteria import criteria_summary
 from brakelib.model.presets import FIELDS
 
 CRITERIA_KEYS = {"zeta_c", "k_mu1", "k_mu2", "Delta", "coupling", "c_si", "c_eff", "mu_crit_stiffness",
-                 "mu_crit_negative_sliding", "params"}
+                 "mu_crit_negative_sliding", "params", "brake", "verdict", "mu_crit", "mu_crit_criterion",
+                 "squeal_frequency_hz", "growth_rate", "limit_cycle_velocity_amplitude",
+                 "limit_cycle_displacement_amplitude"}
 
 
 def run_module(*args, cwd=None):
@@ -35,7 +37,8 @@ def check_criteria_keys(d):
     keys = set(d)
     extra = keys - CRITERIA_KEYS
     assert CRITERIA_KEYS <= keys, CRITERIA_KEYS - keys
-    assert all(k.endswith("_reason") and k[: -len("_reason")] in CRITERIA_KEYS for k in extra), extra
+    assert all(k == "limit_cycle_reason" or k.endswith("_reason") and k[: -len("_reason")] in CRITERIA_KEYS
+               for k in extra), extra
 
 
 def assert_one_line_error(rc, out, err, *names):
@@ -53,7 +56,7 @@ def test_module_params_real_json():
     r = run_module("params", "--preset", "real", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert set(d) == {"preset", "params", "fields"}
+    assert set(d) == {"preset", "brake", "params", "fields"}
     assert d["preset"] == "real"
     assert list(d["params"]) == list(FIELDS) + ["unilateral"]
     assert d["params"] == presets.real().as_dict()
@@ -129,8 +132,8 @@ def test_set_overrides(capsys):
     rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--json", "--set", "mu_s=0.3")
     d = json.loads(out)
     assert d["coupling"] == "viscous" and d["params"]["mu_s"] == 0.3
-    assert d == json.loads(json.dumps(criteria_summary(presets.real(mu_s=0.3)) | {"params": d["params"]},
-                                      default=float))
+    want = json.loads(json.dumps(criteria_summary(presets.real(mu_s=0.3)) | {"params": d["params"]}))
+    assert {k: d[k] for k in want} == want
 
 
 def test_params_file(tmp_path, capsys):
@@ -216,10 +219,9 @@ def test_missing_params_file(tmp_path, capsys):
 
 
 def test_bad_preset_is_an_argparse_error(capsys):
-    with pytest.raises(SystemExit) as ei:
-        main(["criteria", "--preset", "nope"])
-    assert ei.value.code == 2
-    assert "nope" in capsys.readouterr().err
+    rc, out, err = run_main(capsys, "criteria", "--preset", "nope")
+    assert_one_line_error(rc, out, err, "--preset")
+    assert "nope" in err
 
 
 def test_criteria_with_theta_A_zero(capsys):
@@ -227,3 +229,93 @@ def test_criteria_with_theta_A_zero(capsys):
     assert rc == 0
     d = json.loads(out)
     assert d["k_mu2"] is None and d["mu_crit_negative_sliding"] is None
+
+
+# ---------------------------------------------------------------------------
+# what the outputs say
+def test_criteria_verdict_line(capsys):
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--json")
+    d = json.loads(out)
+    lowest = min(d["mu_crit_stiffness"], d["mu_crit_negative_sliding"])
+    assert d["mu_crit"] == lowest
+    assert d["verdict"] == f"mu_s = 0.8 above mu_crit = {lowest:.4g} (eq. 19, stiffness coupling): chaotic squeal possible"
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real")
+    assert out.strip().splitlines()[-1] == "verdict: " + d["verdict"]
+    rc, out, _ = run_main(capsys, "criteria", "--preset", "real", "--set", "mu_s=0.3", "--json")
+    assert json.loads(out)["verdict"].endswith("no chaotic squeal predicted")
+    # k_a/m_a < k_b/m_b: eq. (19) has no root; the fundamental nominal case has no eq. (21) root either
+    rc, out, _ = run_main(capsys, "criteria", "--set", "k_a=1", "--json")
+    d = json.loads(out)
+    if d["mu_crit_stiffness"] is None and d["mu_crit_negative_sliding"] is None:
+        assert d["mu_crit"] is None and "neither criterion exists" in d["verdict"]
+
+
+@pytest.mark.parametrize("prm", [presets.real(), presets.real().with_damping(0.1), presets.fundamental(),
+                                 presets.fundamental(mu_s=0.85)], ids=["real", "real10", "fund", "fund085"])
+def test_squeal_frequency_matches_numerical_eigenvalues(prm):
+    """The linear squeal frequency of eq. (13)'s modes against numpy.linalg.eig of the
+    4 x 4 system: the eigenvalue with the largest real part."""
+    import numpy as np
+
+    from brakelib.cli.core import squeal_prediction
+    from brakelib.model.stability import full_eigenvalues
+
+    ev = full_eigenvalues(prm)
+    want = abs(ev[np.argmax(ev.real)].imag) / (2 * np.pi)
+    assert squeal_prediction(prm)["squeal_frequency_hz"] == pytest.approx(want, rel=0.02)
+
+
+def test_criteria_text_gives_frequency_and_amplitude(capsys):
+    rc, out, _ = run_main(capsys, "criteria", "--json")
+    d = json.loads(out)
+    rc, text, _ = run_main(capsys, "criteria")
+    assert f"{d['squeal_frequency_hz']:.6g} Hz" in text
+    assert f"{d['limit_cycle_velocity_amplitude']:.4g} m/s" in text
+
+
+def test_brake_from_a_file_is_named_by_the_file(tmp_path, capsys):
+    f = tmp_path / "my_brake.toml"
+    f.write_text('preset = "real"\nc_a = 360.0\nc_b = 1300.0\n')
+    for command in ("params", "criteria"):
+        rc, out, _ = run_main(capsys, command, "--params", str(f))
+        assert rc == 0 and out.splitlines()[0].startswith(f"brake: {f} (from preset real)"), out
+        assert "brake: real " not in out
+        rc, out, _ = run_main(capsys, command, "--params", str(f), "--json")
+        assert json.loads(out)["brake"] == f"{f} (from preset real)"
+
+
+def test_set_after_file_replaces_the_same_angle(tmp_path, capsys):
+    f = tmp_path / "b.toml"
+    f.write_text("theta_A = 0.1\n")
+    rc, out, err = run_main(capsys, "params", "--params", str(f), "--set", "theta_A_deg=5", "--json")
+    assert rc == 0, err
+    assert json.loads(out)["params"]["theta_A"] == pytest.approx(math.radians(5), rel=1e-15)
+
+
+def test_params_text_lists_allowed_ranges(capsys):
+    rc, out, _ = run_main(capsys, "params")
+    for k, f in FIELDS.items():
+        line = next(li for li in out.splitlines() if li.startswith(k + " "))
+        assert f.allowed in line
+
+
+def test_non_finite_results_become_null_with_reason(capsys):
+    rc, out, err = run_main(capsys, "criteria", "--set", "V=1e-308", "--json")
+    assert rc == 0, err
+    d = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-finite {c} in JSON"))
+    for k, v in d.items():
+        if v is None and not k.endswith("_reason") and not k.startswith("limit_cycle_"):
+            assert d.get(f"{k}_reason"), k
+    assert "V=1e-308" in err  # the warning names the parameter that overflowed
+    rc, out, _ = run_main(capsys, "criteria", "--set", "V=1e-308")
+    assert not any(w in out.lower().split() for w in ("nan", "inf", "-inf"))
+
+
+@pytest.mark.parametrize("text,want", [
+    ("x = nan m/s", "x = undefined m/s"), ("(inf)", "(undefined)"), ("-inf", "undefined"), ("NaN", "undefined"),
+    ("nan.toml", "nan.toml"), ("a/inf/b", "a/inf/b"), ("infinite", "infinite"), ("value inf.", "value undefined."),
+])
+def test_scrub_replaces_only_non_finite_numbers(text, want):
+    from brakelib.cli import scrub
+
+    assert scrub(text) == want

@@ -17,7 +17,8 @@ Two methods share the driver interface:
 - ``DOPRI5`` (method 1): the Dormand-Prince 5(4) embedded pair with the standard
   step-size controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4), RMS
   error norm with ``atol + rtol |y|`` on the state and, when tangent vectors are
-  integrated, on each tangent column relative to its own size (:func:`_dopri_try`):
+  integrated, on the tangent columns relative to their own size or to the frame
+  (:func:`_dopri_try`):
   the step then resolves the tangent dynamics too, including the stiff contraction
   that the state alone never excites. Dense output of order 4 (:func:`dopri_dense`).
 
@@ -35,9 +36,8 @@ calls, and it cannot prune them across a call to a compiled function that may ra
 Every array argument or row view (``ws[0]``, ``z[:n]``) handed across such a call
 costs an atomic incref/decref pair, which on a 20-dim tangent step was half the run
 time. Hence :func:`deriv`, :func:`init_workspace`, :func:`rk4_step`,
-:func:`_dopri_try` and :func:`advance` are inlined into their callers at the numba-IR
-level (``inline="always"``); only the DOPRI5 branch of :func:`advance`
-(:func:`_dopri_step`) stays a separate function, to bound compile time. For the same
+:func:`_dopri_try`, :func:`_dopri_step`, :func:`advance` and :func:`advance_to` are
+inlined into their callers at the numba-IR level (``inline="always"``). For the same
 reason a system's ``rhs``/``jac`` that divide should be compiled with
 ``error_model="numpy"`` (under the default "python" model every float division may
 raise ZeroDivisionError); :mod:`brakelib.model` does so. Results are unchanged bit
@@ -69,7 +69,7 @@ STATUS_MESSAGES = {
     "the requested tolerance",
 }
 
-WS_ROWS = 10
+WS_ROWS = 11  # ws[10, 0]: the previous accepted error norm (PI step control)
 
 # Kernels that take the system functions (rhs, jac) as arguments are not cached on
 # disk: numba keys their cache entries on the *identity* of the dispatcher objects,
@@ -175,12 +175,15 @@ def rk4_step(rhs, jac, n, m, z, p, h, ws, J):
 
 
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
-def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
+def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol, frame):
     """One Dormand-Prince trial step from z into ws[7]; returns the error norm: the
     larger of the RMS norms of the state error (scale ``atol + rtol |y|``) and, with
-    m > 0 tangent vectors, of the tangent error, each column scaled by ``atol + rtol
-    max|column|`` (relative to the column, i.e. in the frame that Gram-Schmidt
-    re-orthonormalises, where every column starts at unit length)."""
+    m > 0 tangent vectors, of the tangent error. ``frame`` False: each column scaled
+    by ``atol + rtol max|column|`` (relative to the column: fundamental matrices,
+    whose columns grow at different rates); True: every column scaled by ``atol +
+    rtol max|Q|`` (relative to the frame: Lyapunov vectors re-orthonormalised every
+    step or so, where every column starts at unit length, so that a contracting
+    column is held to the accuracy its log norm needs, not to rtol of itself)."""
     dim = z.shape[0]
     k1, k2, k3, k4, k5, k6, tmp, y5 = ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7]
     for i in range(dim):
@@ -212,11 +215,16 @@ def _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol):
         # tangent vectors: each column's error relative to that column's size, so a
         # contracting direction (lambda_n << 0) is resolved as well as the growing one
         errt = 0.0
+        qm = 0.0
+        if frame:
+            for j in range(n, n + n * m):
+                qm = max(qm, abs(z[j]), abs(y5[j]))
         for k in range(m):
-            cm = 0.0
-            for i in range(n):
-                j = n + i * m + k
-                cm = max(cm, abs(z[j]), abs(y5[j]))
+            cm = qm
+            if not frame:
+                for i in range(n):
+                    j = n + i * m + k
+                    cm = max(cm, abs(z[j]), abs(y5[j]))
             sc = atol + rtol * cm
             if not sc > 0.0:
                 continue
@@ -236,30 +244,42 @@ def advance(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, ws, J):
     first try; the step is shrunk until the error norm is <= 1). A DOPRI5 step that
     cannot be accepted above ``hmin`` returns h_taken = -1.
 
-    Inlined into the caller (numba IR inlining) together with the RK4 step: see
-    "Performance" in the module docstring. The DOPRI5 step is a separate function.
+    Inlined into the caller (numba IR inlining): see "Performance" in the module
+    docstring.
     """
     if method == RK4:
         rk4_step(rhs, jac, n, m, z, p, h, ws, J)
         return h, h
-    return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J)
+    return _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, False)
 
 
-@njit(cache=_CACHE_SYSTEM_ARGS)
-def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J):
-    """The DOPRI5 branch of :func:`advance` (trial steps until one is accepted)."""
+@njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
+def _dopri_step(rhs, jac, n, m, z, p, h, rtol, atol, hmin, ws, J, frame):
+    """The DOPRI5 branch of :func:`advance`: trial steps until one is accepted, with
+    Hairer's PI step-size control (dopri5.f: exponents 0.2 - 0.75 beta and beta =
+    0.04, safety 0.9, step ratio in [0.2, 10], no growth right after a rejection),
+    which damps the accept/reject oscillation at the stability boundary of a stiff
+    zone. The previous accepted error norm lives in ws[10, 0] (0 = none yet)."""
     dim = z.shape[0]
+    rejected = False
     while True:
-        err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol)
+        err = _dopri_try(rhs, jac, n, m, z, p, h, ws, J, rtol, atol, frame)
+        fac11 = err ** 0.17
         if err <= 1.0:
-            fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-0.2)))
+            old = ws[10, 0] if ws[10, 0] > 0.0 else 1e-4
+            fac = max(0.1, min(5.0, fac11 / old ** 0.04 / 0.9))
+            h_next = h / fac
+            if rejected:
+                h_next = min(h_next, h)
+            ws[10, 0] = max(err, 1e-4)
             for i in range(dim):
                 ws[8, i] = z[i]
                 ws[9, i] = ws[0, i]
                 z[i] = ws[7, i]
                 ws[0, i] = ws[6, i]
-            return h, h * fac
-        h = h * max(0.2, 0.9 * err ** (-0.2))
+            return h, h_next
+        rejected = True
+        h = h / min(5.0, fac11 / 0.9)
         if h < hmin:
             return -1.0, h
 
@@ -351,7 +371,7 @@ def advance_to(rhs, jac, n, m, z, p, t, t_end, h, method, rtol, atol, hmin, limi
         last = t + h_try >= t_end
         if last:
             h_try = t_end - t
-        h_taken, h_prop = _dopri_step(rhs, jac, n, m, z, p, h_try, rtol, atol, hmin, ws, J)
+        h_taken, h_prop = _dopri_step(rhs, jac, n, m, z, p, h_try, rtol, atol, hmin, ws, J, False)
         if h_taken < 0:
             return STEP_UNDERFLOW, steps, t, h_next
         steps += 1
