@@ -140,10 +140,107 @@ def test_feigenbaum_ratios_formula():
     assert C.feigenbaum_ratios(p) == pytest.approx([4.0, 4.0])
 
 
-def test_auto07p_cross_check():
-    if shutil.which("auto") is None and shutil.which("@r") is None:
-        pytest.skip("AUTO-07p is not installed: Debian/Ubuntu have no auto-07p package in the offline mirror "
-                    "(apt-cache search auto-07p finds nothing), and it cannot be downloaded here")
+AUTO_DIR = "/usr/lib/auto-07p"
+
+_AUTO_F90 = """
+SUBROUTINE FUNC(NDIM,U,ICP,PAR,IJAC,F,DFDU,DFDP)
+  IMPLICIT NONE
+  INTEGER, INTENT(IN) :: NDIM, ICP(*), IJAC
+  DOUBLE PRECISION, INTENT(IN) :: U(NDIM), PAR(*)
+  DOUBLE PRECISION, INTENT(OUT) :: F(NDIM)
+  DOUBLE PRECISION, INTENT(INOUT) :: DFDU(NDIM,NDIM), DFDP(NDIM,*)
+{consts}
+  DOUBLE PRECISION ZETA, FN, XMU, FF
+  ZETA = Z0 + DA*CT*U(3)/VV
+  FN = KH*(U(1)*ST - U(2))
+  XMU = PAR(1)*TANH(AL*ZETA)*(MUK + (1.0D0-MUK)/COSH(BE*ZETA))
+  FF = DA*XMU*(NN + FN)
+  F(1) = U(3)
+  F(2) = U(4)
+  F(3) = (-CA*U(3) - KA*U(1) - FN*ST - FF*CT)/MA
+  F(4) = (-CB*U(4) - KB*U(2) + FN)/MB
+END SUBROUTINE FUNC
+
+SUBROUTINE STPNT(NDIM,U,PAR,T)
+  IMPLICIT NONE
+  INTEGER, INTENT(IN) :: NDIM
+  DOUBLE PRECISION, INTENT(INOUT) :: U(NDIM),PAR(*)
+  DOUBLE PRECISION, INTENT(IN) :: T
+  PAR(1) = {mu0}
+  U(1) = {y1}
+  U(2) = {y2}
+  U(3) = 0.0D0
+  U(4) = 0.0D0
+END SUBROUTINE STPNT
+
+SUBROUTINE BCND
+END SUBROUTINE BCND
+SUBROUTINE ICND
+END SUBROUTINE ICND
+SUBROUTINE FOPT
+END SUBROUTINE FOPT
+SUBROUTINE PVLS
+END SUBROUTINE PVLS
+"""
+
+_AUTO_C = """NDIM=   4, IPS =   1, IRS =   0, ILP =   1
+ICP =  [1]
+NTST=  60, NCOL=   4, IAD =   3, ISP =   1, ISW = 1, IPLT= 0, NBC= 0, NINT= 0
+NMX=  400, NPR=  1000, MXBF=  10, IID =   2, ITMX= 8, ITNW= 7, NWTN= 3, JAC= 0
+EPSL= 1e-08, EPSU = 1e-08, EPSS =1e-06
+DS  =   0.002, DSMIN=  1e-06, DSMAX=   0.01, IADS=   1
+NPAR = 1, THL =  {}, THU =  {}
+UZSTOP = {1: [0.29, 0.9]}
+"""
+
+_AUTO_RUN = """import sys
+sys.path.insert(0, "%s/python")
+import auto
+r = auto.run(e="brake", c="brake")
+hb = r("HB")[0]
+print("RESULT HB", repr(hb["PAR(1)"]))
+p = auto.run(hb, IPS=2, ICP=[1, 11], NTST=200, NCOL=4, NMX=800, DS=0.001, DSMAX=0.005, ISP=2,
+             UZSTOP={1: [0.3, 0.75]})
+print("RESULT PD", repr(p("PD")[0]["PAR(1)"]))
+""" % AUTO_DIR
+
+
+def _fortran(v: float) -> str:
+    return ("%.17e" % float(v)).replace("e", "D")
+
+
+def test_auto07p_cross_check(tmp_path):
+    """The fundamental model's Hopf point and first period doubling against AUTO-07p
+    (collocation, an independent method), where the Debian package auto-07p and a
+    Fortran compiler are installed (apt-get install auto-07p gfortran)."""
+    import os
+    import subprocess
+
+    from brakelib.model.equations import equilibrium, pack
+
+    if not os.path.isdir(os.path.join(AUTO_DIR, "python", "auto")):
+        pytest.skip("AUTO-07p is not installed (Debian/Ubuntu: apt-get install auto-07p gfortran)")
+    if shutil.which("gfortran") is None:
+        pytest.skip("AUTO-07p needs gfortran to compile the equations file (apt-get install gfortran)")
+    b = fundamental(mu_s=0.3)
+    names = ["MA", "MB", "KA", "KB", "CA", "CB", "KH", "ST", "CT", "DA", None, "MUK", "AL", "BE", "NN", "VV", "Z0"]
+    consts = "\n".join(f"  DOUBLE PRECISION, PARAMETER :: {nm}={_fortran(v)}" for nm, v in zip(names, pack(b)) if nm)
+    y = equilibrium(b).y
+    (tmp_path / "brake.f90").write_text(_AUTO_F90.format(consts=consts, mu0=_fortran(0.3), y1=_fortran(y[0]),
+                                                         y2=_fortran(y[1])))
+    (tmp_path / "c.brake").write_text(_AUTO_C)
+    (tmp_path / "run.py").write_text(_AUTO_RUN)
+    out = subprocess.run(["python3", "run.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    vals = dict(line.split()[1:] for line in out.stdout.splitlines() if line.startswith("RESULT"))
+    assert "HB" in vals and "PD" in vals, out.stdout[-2000:] + out.stderr[-2000:]
+    eq = C.continue_equilibria(fundamental(), "mu_s", (0.3, 0.9))
+    hb = [s for s in eq.special if s.type == "HB"][0]
+    assert hb.value == pytest.approx(float(vals["HB"]), abs=1e-7)
+    o, lam = C.hopf_orbit(fundamental(), "mu_s", hb, "v_a", lam_range=(0.3, 0.9))
+    br = C.continue_orbits(fundamental(), "mu_s", (0.3, 0.9), o, lam, max_points=400, resections=0,
+                           stop_test=lambda bp, sp: any(s.type == "PD" for s in sp))
+    pd = [s for s in br.special if s.type == "PD"][0]
+    assert pd.value == pytest.approx(float(vals["PD"]), abs=1e-6)
 
 
 def test_bad_input():
