@@ -307,7 +307,7 @@ def test_special_files(capsys, argv, name):
 
 
 def test_divergence_names_the_changed_parameter(capsys):
-    rc = main(["lyapunov", "--set", "k_H=1e12", "--t-transient", "0", "--t-total", "1"])
+    rc = main(["lyapunov", "--set", "k_H=1e12", "--method", "rk4", "--t-transient", "0", "--t-total", "1"])
     err = capsys.readouterr().err
     assert rc == 2 and len(err.strip().splitlines()) == 1
     assert "diverged" in err and "k_H=" in err

@@ -31,7 +31,7 @@ from .validate import ParamChanges, UsageError, check_output_path, parse_set, re
 __all__ = ["main", "build_parser", "add_param_options", "add_file_options", "params_from_args", "emit",
            "UsageError", "ComputationError", "fmt", "scrub"]
 
-COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "map", "report")
+COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "continue", "map", "report")
 #: A non-finite number printed as a word (not part of a name or a path such as nan.toml).
 _NONFINITE = re.compile(r"(?<![A-Za-z0-9_./-])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_/-]|\.[A-Za-z0-9])",
                         re.IGNORECASE)
@@ -195,9 +195,7 @@ def emit(args: argparse.Namespace, payload: dict, text: Callable[[], str]) -> No
 def build_parser() -> Parser:
     """The ``brakelib`` parser with every subcommand."""
     from brakelib import __version__
-    from . import core, dynamics, suppress
-    from . import maps as map_command
-    from . import report as report_command
+    from . import continuation, core, dynamics, maps, report, suppress
 
     parser = Parser(prog="brakelib", description="Brake squeal chaos: Meehan's two-mode model. "
                     "Run 'brakelib COMMAND --help' for a command's options.")
@@ -207,8 +205,9 @@ def build_parser() -> Parser:
     core.register(sub)
     dynamics.register(sub)
     suppress.register(sub)
-    map_command.register(sub)
-    report_command.register(sub)
+    continuation.register(sub)
+    maps.register(sub)
+    report.register(sub)
     return parser
 
 
