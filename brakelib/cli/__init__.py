@@ -31,7 +31,8 @@ from .validate import ParamChanges, UsageError, check_output_path, parse_set, re
 __all__ = ["main", "build_parser", "add_param_options", "add_file_options", "params_from_args", "emit",
            "UsageError", "ComputationError", "fmt", "scrub"]
 
-COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "continue", "map", "report")
+COMMANDS = ("params", "criteria", "simulate", "lyapunov", "poincare", "bifurcation", "onset", "suppress", "continue",
+            "map", "report")
 #: A non-finite number printed as a word (not part of a name or a path such as nan.toml).
 _NONFINITE = re.compile(r"(?<![A-Za-z0-9_./-])[-+]?(?:nan|inf|infinity)(?![A-Za-z0-9_/-]|\.[A-Za-z0-9])",
                         re.IGNORECASE)
