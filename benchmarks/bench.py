@@ -396,11 +396,14 @@ def issue9_lines(r, met, ratio):
         f"Spectra (1/s): RK4 {_fmt(rk.exponents)} +- {_fmt(rk.stderr)}; adaptive (rtol {ad.rtol:g}) "
         f"{_fmt(ad.exponents)} +- {_fmt(ad.stderr)}; reference {_fmt(ref.exponents)} +- {_fmt(ref.stderr)}.",
         "",
-        "Why the full-spectrum speed-up stays small: the stick zone is stiff (rate ~2.3e4 1/s) and the tangent "
-        "vectors do feel it, so an explicit pair held to a tolerance on the tangent columns must stay inside its "
-        "stability region there, as RK4 must; the adaptive pair wins only in the slip phases and in the state-only "
-        "transient. lambda_1 alone (one tangent vector, the maps' and onsets' path) is several times cheaper. A "
-        "stiff (Rosenbrock / exponential) tangent step would be the next cure.",
+        "Why the full-spectrum speed-up stays below 5x: the adaptive run takes "
+        f"{rk.steps / ad.steps:.1f}x fewer steps than RK4, but each step costs "
+        f"{(t_ad / ad.steps) / (t_rk / rk.steps):.1f}x an RK4 step (6 evaluations of f and J instead of 4, the "
+        "tangent error norm, Gram-Schmidt about every step). In the stick band (rate ~8.5e3 1/s) the tangent "
+        "vectors feel the stiff contraction, so the explicit pair stays at its stability limit there, as RK4 must; "
+        "it gains in the slip phases and in the state-only transient. lambda_1 alone (one tangent vector, the path "
+        "of maps and onsets) needs about 4x fewer steps than the full spectrum. A stiff (Rosenbrock or exponential) "
+        "tangent step would be the next cure.",
     ]
 
 
