@@ -465,7 +465,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--t-total", type=horizon("--t-total", lo_open=True), default=Periods(1000),
                    help="measured time after the transient" + _HORIZON)
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
-    _engine_opts(p, "default 1e-4 for spectra")
+    _engine_opts(p, "default 3e-5 for spectra")
     p.add_argument("--renorm-every", type=integer("--renorm-every", lo=1, hi=MAX_COUNT), default=10,
                    help="steps between Gram-Schmidt")
     p.add_argument("--n-blocks", type=integer("--n-blocks", lo=2, hi=MAX_COUNT), default=20,
@@ -508,5 +508,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--t-total", type=horizon("--t-total", lo_open=True), default=Periods(700),
                    help="measured time per evaluation" + _HORIZON)
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
-    _engine_opts(p, "default 1e-4 for spectra")
+    _engine_opts(p, "default 3e-5 for spectra")
     p.set_defaults(func=_onset)

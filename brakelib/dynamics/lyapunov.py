@@ -77,12 +77,12 @@ LN2 = math.log(2.0)
 #: sum rule is the practical step-size check for the stiff stick zone.
 SUM_RULE_TOL = 0.01
 #: Default relative tolerance of adaptive spectra. Exponents are time averages of log
-#: stretching rates; the tangent error enters them only through that average, and at
-#: rtol 1e-4 the fundamental model's spectrum agrees with RK4 at a quarter of the
-#: default step to 1e-3 (lambda_1..3) and 0.2% (lambda_4) over 20 s from the same
-#: state (benchmarks/RESULTS.md). Sections keep the system's tighter rtol (their
-#: points are compared to 1e-3 of their spread).
-RTOL = 1e-4
+#: stretching rates; the tangent error enters them only through that average. At
+#: rtol 3e-5 the sum rule holds to 0.3% on the real brake at 10% damping (1.4% at
+#: 1e-4, which fails SUM_RULE_TOL) and the fundamental model's spectrum agrees with a
+#: tight reference within its standard errors (benchmarks/RESULTS.md). Sections keep
+#: the system's tighter rtol (their points are compared to 1e-3 of their spread).
+RTOL = 3e-5
 
 
 @njit(cache=True)
