@@ -52,7 +52,7 @@ notebooks refresh-notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
 
 JB_FLAGS ?= -W -n --keep-going
 
-.PHONY: help .venv venv browser notebooks refresh-notebooks html book run report test test-unit \
+.PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report test test-unit \
         test-notebooks test-browser kernels clean distclean
 
 help:
@@ -90,6 +90,20 @@ browser:
 	  else tail -5 $(CACHE)/apt-chromium.log; \
 	       echo "browser: WARNING: could not install chromium; the browser test will be skipped"; fi; \
 	else echo "browser: WARNING: no $(CHROMIUM) and no root apt-get; the browser test will be skipped"; fi
+
+# Debian's AUTO-07p (and gfortran) for the continuation cross-check, the same way:
+# tests/test_continuation.py skips with the reason where it is missing.
+AUTO07P := /usr/lib/auto-07p
+auto07p:
+	@if [ -d $(AUTO07P) ] && command -v gfortran >/dev/null; then echo "auto07p: present"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  mkdir -p $(CACHE); echo "auto07p: installing Debian auto-07p (log: _build/cache/apt-auto07p.log)"; \
+	  if DEBIAN_FRONTEND=noninteractive apt-get install -y auto-07p gfortran >$(CACHE)/apt-auto07p.log 2>&1 || \
+	     { DEBIAN_FRONTEND=noninteractive apt-get update >>$(CACHE)/apt-auto07p.log 2>&1 && \
+	       DEBIAN_FRONTEND=noninteractive apt-get install -y auto-07p gfortran >>$(CACHE)/apt-auto07p.log 2>&1; }; \
+	  then echo "auto07p: installed"; \
+	  else tail -3 $(CACHE)/apt-auto07p.log; echo "auto07p: WARNING: not installed; its cross-check will be skipped"; fi; \
+	else echo "auto07p: WARNING: no AUTO-07p and no root apt-get; its cross-check will be skipped"; fi
 
 # ---------------------------------------------------------------- book
 # Run the notebooks (toc order) into the build tree; figures and their data go to
@@ -132,7 +146,7 @@ report: $(STAMP)
 # ---------------------------------------------------------------- tests
 # Each step runs even if an earlier one failed; the exit code is non-zero if any
 # failed.  pytest's exit code 5 (nothing collected) counts as success.
-test: $(STAMP) browser
+test: $(STAMP) browser auto07p
 	@t0=$$(date +%s); failed=""; \
 	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
 	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
