@@ -569,3 +569,37 @@ def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title
     ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def lambda1_neighbourhood(x, y, lambda1, chaotic, marks=(), xlabel: str = "c_b", ylabel: str = "damping",
+                          title: str = ""):
+    """lambda_1 (1/s) over a fine two-parameter grid (``lambda1``, ``chaotic``: shape
+    (y.size, x.size); NaN where a point diverged), coloured on a symmetric log scale,
+    with the chaotic points dotted and ``marks`` ((x, y, text) triples) drawn as
+    labelled crosses: the real brake's neighbourhood of its 10% damping point."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    lam = np.asarray(lambda1, dtype=float)
+    chaotic = np.asarray(chaotic, dtype=bool)
+    if lam.shape != (y.size, x.size) or chaotic.shape != lam.shape:
+        raise ValueError(f"lambda1 and chaotic must have shape (y.size, x.size) = {(y.size, x.size)}, "
+                         f"got {lam.shape} and {chaotic.shape}")
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    lim = max(float(np.nanmax(np.abs(lam))) if np.any(np.isfinite(lam)) else 0.0, 1e-12)
+    norm = mpl.colors.SymLogNorm(linthresh=lim / 100, vmin=-lim, vmax=lim)
+    mesh = ax.pcolormesh(x, y, lam, shading="nearest", cmap="RdBu_r", norm=norm)
+    cb = fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
+    cb.set_ticks(_symlog_tick_values(-lim, lim, lim / 100))
+    cb.ax.yaxis.set_major_formatter(_DECADE_FORMAT)
+    cb.ax.yaxis.set_minor_locator(mpl.ticker.NullLocator())
+    yy, xx = np.nonzero(chaotic)
+    ax.plot(x[xx], y[yy], "k.", ms=2, label=f"chaotic ({chaotic.mean():.0%} of the grid)")
+    for mx, my, text in marks:
+        ax.plot([mx], [my], "x", color="lime", ms=9, mew=2)
+        ax.annotate(text, (mx, my), textcoords="offset points", xytext=(6, 6), fontsize=9, color="k",
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", alpha=0.8, lw=0))
+    ax.set_xlabel(label(xlabel))
+    ax.set_ylabel(label(ylabel))
+    ax.set_title(title)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    return fig
