@@ -574,8 +574,8 @@ def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title
 def lambda1_neighbourhood(x, y, lambda1, chaotic, marks=(), xlabel: str = "c_b", ylabel: str = "damping",
                           title: str = ""):
     """lambda_1 (1/s) over a fine two-parameter grid (``lambda1``, ``chaotic``: shape
-    (y.size, x.size); NaN where a point diverged), coloured on a symmetric log scale,
-    with the chaotic points dotted and ``marks`` ((x, y, text) triples) drawn as
+    (y.size, x.size); NaN where a point diverged), coloured on a linear scale (white at 0),
+    with the non-chaotic points circled and ``marks`` ((x, y, text) triples) drawn as
     labelled crosses: the real brake's neighbourhood of its 10% damping point."""
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     lam = np.asarray(lambda1, dtype=float)
@@ -584,22 +584,21 @@ def lambda1_neighbourhood(x, y, lambda1, chaotic, marks=(), xlabel: str = "c_b",
         raise ValueError(f"lambda1 and chaotic must have shape (y.size, x.size) = {(y.size, x.size)}, "
                          f"got {lam.shape} and {chaotic.shape}")
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    lim = max(float(np.nanmax(np.abs(lam))) if np.any(np.isfinite(lam)) else 0.0, 1e-12)
-    norm = mpl.colors.SymLogNorm(linthresh=lim / 100, vmin=-lim, vmax=lim)
+    finite = lam[np.isfinite(lam)]
+    lo = min(float(finite.min()) if finite.size else 0.0, -1e-12)
+    hi = max(float(finite.max()) if finite.size else 0.0, 1e-12)
+    norm = mpl.colors.TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi)  # linear, white at 0
     mesh = ax.pcolormesh(x, y, lam, shading="nearest", cmap="RdBu_r", norm=norm)
-    cb = fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
-    cb.set_ticks(_symlog_tick_values(-lim, lim, lim / 100))
-    cb.ax.yaxis.set_major_formatter(_DECADE_FORMAT)
-    cb.ax.yaxis.set_minor_locator(mpl.ticker.NullLocator())
-    yy, xx = np.nonzero(chaotic)
-    ax.plot(x[xx], y[yy], "k.", ms=2, label=f"chaotic ({chaotic.mean():.0%} of the grid)")
-    for mx, my, text in marks:
+    fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
+    yy, xx = np.nonzero(~chaotic)
+    ax.plot(x[xx], y[yy], "o", mfc="none", mec="k", ms=4, label=f"not chaotic ({(~chaotic).mean():.0%} of the grid)")
+    for k, (mx, my, text) in enumerate(marks):
         ax.plot([mx], [my], "x", color="lime", ms=9, mew=2)
-        ax.annotate(text, (mx, my), textcoords="offset points", xytext=(6, 6), fontsize=9, color="k",
-                    bbox=dict(boxstyle="round,pad=0.2", fc="white", alpha=0.8, lw=0))
+        ax.annotate(text, (mx, my), textcoords="offset points", xytext=(-60 if k % 2 == 0 else 8, 10 if k % 2 == 0 else -18),
+                    fontsize=9, color="k", bbox=dict(boxstyle="round,pad=0.2", fc="white", alpha=0.85, lw=0))
     ax.set_xlabel(label(xlabel))
     ax.set_ylabel(label(ylabel))
     ax.set_title(title)
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
     fig.tight_layout()
     return fig
