@@ -683,32 +683,55 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
     return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)
 
 
+@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+def batch_point(rhs, jac, n, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks,
+                max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
+    """Point i of a batch (the body of :func:`lyapunov_batch_kernel`): :func:`transient_kernel`
+    over t_tr[i], then :func:`lyapunov_kernel` over t_to[i] in intervals of tau[i], on
+    row i of every array (Z (B, n + n m), P (B, npar), WS (B, 10, dim), JJ (B, n, n),
+    BS (B, n_blocks, m), BT (B, n_blocks), RUN (B, R, m), RUNT (B, R), LOGS (B, m),
+    ACC (B, ACC_SIZE), STATUS (B,); atol, hmin, limit (B,) per point). The same
+    arithmetic as the serial calls, so the results are identical."""
+    z = Z[i]
+    y = z[:n]
+    _int.init_workspace(rhs, jac, n, 0, y, P[i], WS[i], JJ[i])
+    st = _int.OK
+    if t_tr[i] > 0.0:
+        st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol[i], hmin[i], limit[i], t_tr[i], t_tr[i],
+                              max_steps, WS[i], JJ[i], ACC[i])
+    if st == _int.OK:
+        ACC[i, ACC_T] = 0.0
+        reset_tangent(z, n, m)
+        _int.init_workspace(rhs, jac, n, m, z, P[i], WS[i], JJ[i])
+        st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol[i], hmin[i], limit[i], tau[i], t_to[i],
+                             n_ren[i], n_ren[i], t_to[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i],
+                             RUNT[i], LOGS[i], ACC[i])
+    STATUS[i] = st
+
+
 @njit(cache=False, parallel=True)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
 def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks,
                           max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
-    """One compiled call over a batch of parameter points (numba ``prange``): point
-    i runs :func:`transient_kernel` over t_tr[i] then :func:`lyapunov_kernel` over
-    t_to[i] in intervals of tau[i], on its own rows of every array (Z (B, n + n m), P
-    (B, npar), WS (B, 10, dim), JJ (B, n, n), BS (B, n_blocks, m), BT (B, n_blocks),
-    RUN (B, R, m), RUNT (B, R), LOGS (B, m), ACC (B, ACC_SIZE), STATUS (B,); atol
-    (B,) per point). The same
-    arithmetic as the serial calls, so the results are identical."""
+    """One compiled call over a batch of parameter points, parallel over the points
+    (numba ``prange``): :func:`batch_point` for each. A specialised wrapper (e.g.
+    :mod:`brakelib.model.compiled`) must hold its own ``prange`` loop: a ``prange``
+    inside a called function runs serially."""
     for i in prange(Z.shape[0]):
-        z = Z[i]
-        y = z[:n]
-        _int.init_workspace(rhs, jac, n, 0, y, P[i], WS[i], JJ[i])
-        st = _int.OK
-        if t_tr[i] > 0.0:
-            st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol[i], hmin[i], limit[i], t_tr[i], t_tr[i],
-                                  max_steps, WS[i], JJ[i], ACC[i])
-        if st == _int.OK:
-            ACC[i, ACC_T] = 0.0
-            reset_tangent(z, n, m)
-            _int.init_workspace(rhs, jac, n, m, z, P[i], WS[i], JJ[i])
-            st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol[i], hmin[i], limit[i], tau[i], t_to[i],
-                                 n_ren[i], n_ren[i], t_to[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i],
-                                 RUNT[i], LOGS[i], ACC[i])
-        STATUS[i] = st
+        batch_point(rhs, jac, n, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks,
+                    max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
+
+
+def _fork_safe_threads() -> None:
+    """Pick a fork-safe numba threading layer before the first parallel call, unless
+    the user chose one (NUMBA_THREADING_LAYER): GNU OpenMP, numba's default where TBB
+    is absent, kills any process forked after it ran (the process pools of
+    :mod:`brakelib.dynamics.sweep` fork)."""
+    import os
+
+    import numba
+
+    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
+        numba.config.THREADING_LAYER = "forksafe"
 
 
 def _batch_arrays(syss, y0s, n, m, n_blocks, R, t_to) -> dict:
@@ -737,6 +760,7 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     None for a point whose trajectory diverged (unless ``raise_on_divergence``)."""
     from brakelib.dynamics import budget
 
+    _fork_safe_threads()
     syss = [as_system(s) for s in systems]
     if not syss:
         return []

@@ -8,10 +8,10 @@ identical to the generic kernels'; only start-up differs.
 """
 from __future__ import annotations
 
-from numba import njit
+from numba import njit, prange
 
 from brakelib.dynamics import kernels
-from brakelib.dynamics.lyapunov import lyapunov_batch_kernel, lyapunov_kernel, transient_kernel
+from brakelib.dynamics.lyapunov import batch_point, lyapunov_kernel, transient_kernel
 from brakelib.dynamics.orbits import section_flow_kernel
 from brakelib.dynamics.poincare import poincare_kernel
 from brakelib.model import equations as _eq
@@ -36,9 +36,11 @@ def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, t_total
 @njit(cache=True, parallel=True)
 def brake_lyapunov_batch_kernel(m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren, n_blocks, max_steps,
                                 WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
-    """:func:`brakelib.dynamics.lyapunov.lyapunov_batch_kernel` for eqs. (1)-(5)."""
-    lyapunov_batch_kernel(_eq.rhs, _eq.jac, 4, m, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren,
-                          n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
+    """:func:`brakelib.dynamics.lyapunov.lyapunov_batch_kernel` for eqs. (1)-(5) (its own
+    ``prange`` loop: a ``prange`` in a called function would run serially)."""
+    for i in prange(Z.shape[0]):
+        batch_point(_eq.rhs, _eq.jac, 4, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, tau, t_to, n_ren,
+                    n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
 
 
 @njit(cache=True)
