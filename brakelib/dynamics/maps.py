@@ -56,7 +56,7 @@ MAP_VARIABLES = (
 
 
 def map_point(base: Params, t_transient: float, t_total: float, dt: float | None = None, n_points: int = 64,
-              **values) -> MapPoint:
+              rtol: float | None = None, **values) -> MapPoint:
     """:class:`MapPoint` (lambda_1 in 1/s, its standard error, chaotic, unbounded,
     period, sum_rule_ok) at ``base.replace(**values)``: ``n_points`` Poincare
     crossings (both directions) of the plane y_b = static equilibrium y_b after ``t_transient`` s, then the spectrum
@@ -70,7 +70,8 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
     a motion on a cycle, torus or strange attractor has a zero exponent), 0 aperiodic
     (the paper's "non-closed limit cycle", its criterion for the onset of chaos in
     section 3.3). The spectrum is lambda_1 alone (one tangent vector, adaptive) unless
-    a fixed RK4 step ``dt`` is given (then the full spectrum, as before). ``sum_rule_ok``
+    a fixed RK4 step ``dt`` is given (then the full spectrum, as before); ``rtol`` is the
+    adaptive engine's relative tolerance (None: each tool's default). ``sum_rule_ok``
     is False where a full spectrum's sum missed the mean Jacobian trace by more than 1%
     (the step under-resolves the fastest contraction; lambda_1 is much less affected),
     so a map reports such points instead of printing a warning for each; the
@@ -87,9 +88,9 @@ def map_point(base: Params, t_transient: float, t_total: float, dt: float | None
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
             sec = poincare_section(prm, "y_b", float(equilibrium(prm).y[1]), 0, t_transient=t_transient,
-                                   n_points=n_points, dt=dt)
+                                   n_points=n_points, dt=dt, rtol=rtol)
             spec = lyapunov_spectrum(prm, t_transient=0.0, t_total=t_total, dt=dt, y0=sec.final_state,
-                                     n_vectors=1 if dt is None else None)
+                                     n_vectors=1 if dt is None else None, rtol=rtol)
     except RuntimeError as e:
         if "diverged" not in str(e):
             raise
@@ -188,10 +189,11 @@ class LyapunovMap:
         return float(np.min(np.diff(np.sort(self.y)))) if self.y.size > 1 else float("inf")
 
 
-def _identity(base, t_transient, t_total, dt, n_points) -> dict:
+def _identity(base, t_transient, t_total, dt, n_points, rtol=None) -> dict:
     params = None if base is None else {f.name: getattr(base, f.name) for f in dataclasses.fields(base)}
     return {"function": f"{__name__}.map_point", "params": params,
-            "settings": {"t_transient": t_transient, "t_total": t_total, "dt": dt, "n_points": n_points}}
+            "settings": {"t_transient": t_transient, "t_total": t_total, "dt": dt, "n_points": n_points,
+                         **({} if rtol is None else {"rtol": rtol})}}
 
 
 def _units(*names) -> dict:
@@ -201,13 +203,16 @@ def _units(*names) -> dict:
 
 
 def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: float, t_total: float,
-                 dt: float | None = None, n_points: int = 64, backend: str = "local", client=None,
+                 dt: float | None = None, n_points: int = 64, rtol: float | None = None, backend: str = "local",
+                 client=None,
                  n_workers: int | None = None, progress: bool = False, store=None, resume: bool = False,
                  on_outcome=None) -> LyapunovMap:
     """lambda_1 over the grid x by y (any :meth:`Params.replace` names, e.g.
     ``theta_deg`` and ``mu_s``), with the Poincare period of each point, through
     :func:`brakelib.sweep.sweep` (see :func:`map_point`). ``dt`` (s) fixes the step
-    for every point (default: each point's ``default_dt``). A point that raises is
+    for every point and makes the spectrum RK4's full one (default: the adaptive
+    engine, lambda_1 alone); ``rtol`` the adaptive engine's relative tolerance for
+    the section and the spectrum (default: each tool's own). A point that raises is
     recorded as failed (see ``status``), not fatal.
 
     ``store`` (a ``.zarr`` path): stream each point to that store as it finishes
@@ -218,11 +223,11 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
-    func = partial(map_point, base, t_transient, t_total, dt, n_points)
+    func = partial(map_point, base, t_transient, t_total, dt, n_points, rtol)
     kw = dict(backend=backend, client=client, n_workers=n_workers, progress=progress, on_outcome=on_outcome)
     if store is not None:
         sweep_to_store(func, {y_name: y, x_name: x}, store, MAP_VARIABLES,
-                       _identity(base, t_transient, t_total, dt, n_points), resume=resume,
+                       _identity(base, t_transient, t_total, dt, n_points, rtol), resume=resume,
                        axis_units=_units(y_name, x_name), **kw)
         return dataclasses.replace(LyapunovMap.from_store(store), seconds=time.perf_counter() - t0)
     res = sweep(func, {y_name: y, x_name: x}, **kw)
