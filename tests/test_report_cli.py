@@ -43,3 +43,25 @@ def test_report_bad_options_exit_2_naming_them(argv, message, capsys, tmp_path):
     assert main(argv + ["--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_report_branch_diagram_locates_the_hopf_point(tmp_path):
+    """Section 7: the Hopf point continuation reports is where the full Jacobian's
+    eigenvalues (numpy, independently) cross the imaginary axis."""
+    from dataclasses import replace
+
+    from brakelib.model import equations
+
+    prm = brakelib.fundamental()
+    res = brake_report(prm, tmp_path / "f", replace(TINY, mu_range=(0.4, 0.6), branch_doublings=0), title="f")
+    hb = [s["value"] for s in res.summary["branches"]["special"] if s["type"] == "HB"]
+    assert len(hb) == 1
+
+    def growth(mu):
+        p = prm.replace(mu_s=mu)
+        J = np.zeros((4, 4))
+        equations.jac(equations.equilibrium(p).y, equations.pack(p), J)
+        return np.linalg.eigvals(J).real.max()
+
+    assert growth(hb[0] - 1e-5) < 0 < growth(hb[0] + 1e-5)
+    assert (tmp_path / "f" / "branches.png").is_file() and "7. Branches by continuation" in res.index.read_text()

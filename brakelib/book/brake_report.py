@@ -10,7 +10,11 @@ standalone HTML page with its figures and data files in its own folder.
 4. a bifurcation diagram over mu_s (section points against mu_s);
 5. the chaos onset in mu_s (lambda_1 > 2 standard errors);
 6. the suppression table (Table 2 for this brake: the change of each parameter
-   that lifts mu_crit above ``target``).
+   that lifts mu_crit above ``target``);
+7. the branch diagram over mu_s by numerical continuation
+   (:func:`brakelib.dynamics.continuation.analyse`): the equilibrium with its Hopf
+   points, the cycle born at each, its folds, period doublings and Neimark-Sacker
+   points (stable solid, unstable dashed), over the bifurcation diagram of 4.
 
 Horizons are counted in sprag-mode periods 2 pi sqrt(m_a / k_a), so the same
 options serve a 1 Hz and a 3 kHz brake. The folder holds ``index.html``, one PNG
@@ -41,7 +45,9 @@ class ReportSettings:
     ``mu_range`` is the mu_s interval of the bifurcation diagram and the onset
     search (None: 0.7 to 1.1 times the brake's mu_s); ``dt`` the RK4 step in s
     (None: the library default for the brake); ``suppression_parameters`` the rows
-    of the suppression table (None: all of Table 2's).
+    of the suppression table (None: all of Table 2's); ``branch_points`` the most
+    points per continued branch (0: no branch diagram) and ``branch_doublings`` the
+    period doublings followed by branch switching.
     """
 
     transient_periods: float = 300.0
@@ -54,13 +60,16 @@ class ReportSettings:
     target: float = 1.0
     dt: float | None = None
     suppression_parameters: tuple[str, ...] | None = None
+    branch_points: int = 400
+    branch_doublings: int = 1
 
     def __post_init__(self):
         for name in ("transient_periods", "lyapunov_periods", "onset_tol", "target"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r}: must be a finite number > 0")
-        for name, lo in (("section_points", 8), ("bifurcation_steps", 2), ("bifurcation_points", 8)):
+        for name, lo in (("section_points", 8), ("bifurcation_steps", 2), ("bifurcation_points", 8),
+                         ("branch_points", 0), ("branch_doublings", 0)):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= 100_000:
                 raise ValueError(f"{name}={v!r}: must be an integer in [{lo}, 100000]")
@@ -77,7 +86,8 @@ class ReportSettings:
 
         return replace(self, transient_periods=self.transient_periods / 4, lyapunov_periods=self.lyapunov_periods / 4,
                        section_points=max(64, self.section_points // 4), bifurcation_steps=max(6, self.bifurcation_steps // 2),
-                       onset_tol=max(self.onset_tol, 0.02))
+                       onset_tol=max(self.onset_tol, 0.02), branch_points=min(self.branch_points, 200),
+                       branch_doublings=0)
 
 
 @dataclass
@@ -125,6 +135,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
     from brakelib.book import plotting
     from brakelib.design import suppression
     from brakelib.dynamics import bifurcation, lyapunov, onset, poincare
+    from brakelib.dynamics import continuation as cont
     from brakelib.model import criteria, equations, friction, stability
 
     say = progress or (lambda msg: None)
@@ -243,6 +254,43 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
                     f"<p>criterion: {html.escape(criterion)}</p>" + plotting.suppression_html(tab, paper=False))
     res.seconds["suppression"] = time.perf_counter() - t0
 
+    # 7. branches by continuation ------------------------------------------------
+    branch_summary: dict[str, Any] = {"computed": False}
+    if settings.branch_points > 0:
+        t0 = time.perf_counter()
+        say("branches by continuation over mu_s")
+        b_lo, b_hi = 0.5 * mu_lo, mu_hi
+        st = cont.ContinuationSettings(max_points=settings.branch_points)
+        try:
+            an = cont.analyse(params, "mu_s", (b_lo, b_hi), start="hopf", max_doublings=settings.branch_doublings,
+                              settings=st)
+        except (RuntimeError, ValueError) as e:
+            an, why = None, str(e)
+        if an is not None:
+            fig = plotting.continuation_branches(an.branches, special=an.special,
+                                                 title=f"{name}: branches over mu_s (continuation)")
+            fig.axes[0].set_xlim(b_lo, b_hi)
+            periodic = [b for b in an.branches if b.kind == "periodic"]
+            data = {f"branch{i}_{k}": v for i, b in enumerate(periodic)
+                    for k, v in (("mu_s", b.values), ("stable", b.stable.astype(float)),
+                                 ("y_a_m", np.array([p.orbit.points[0][0] for p in b.points])))}
+            figure(fig, "branches", f"Equilibrium (grey) and periodic branches continued in mu_s = {_fmt(b_lo)}.."
+                   f"{_fmt(b_hi)} from each Hopf point: stable solid, unstable dashed; section points y_a on "
+                   "the plane v_a = 0.", data or {"mu_s": an.branches[0].values})
+            rows = [(f"{sp.type} at mu_s", _fmt(sp.value, 6) + (
+                f" (l1 = {_fmt(sp.lyapunov_coefficient)}: "
+                f"{'supercritical' if sp.lyapunov_coefficient < 0 else 'subcritical'})"
+                if sp.type == "HB" and sp.lyapunov_coefficient is not None else "")) for sp in an.special]
+            sections.append("<h2>7. Branches by continuation</h2>" + (table(rows) if rows else
+                            "<p>no Hopf, fold, period-doubling or Neimark-Sacker point in the range</p>"))
+            branch_summary = {"computed": True, "range": [b_lo, b_hi],
+                              "special": [{"type": sp.type, "value": sp.value, "accuracy": sp.accuracy,
+                                           "lyapunov_coefficient": sp.lyapunov_coefficient} for sp in an.special]}
+        else:
+            sections.append(f"<h2>7. Branches by continuation</h2><p>continuation failed: {html.escape(why)}</p>")
+            branch_summary = {"computed": False, "reason": why}
+        res.seconds["branches"] = time.perf_counter() - t0
+
     res.summary = _finite({
         "name": name, "params": {k: getattr(params, k) for k in params.__dataclass_fields__},
         "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
@@ -256,6 +304,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
         "suppression": {"criterion": criterion, "rows": [
             {"parameter": r.parameter, "decrease_pct": r.decrease_pct, "increase_pct": r.increase_pct, "note": r.reason}
             for r in tab.rows]},
+        "branches": branch_summary,
         "figures": [{"png": f"{s}.png", "caption": c, "data": d} for s, c, d in figures],
         "seconds": res.seconds,
     })
