@@ -35,7 +35,6 @@ Floquet exponents ln|m| / T in 1/time unit.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -478,7 +477,6 @@ def orbit_from_simulation(system, plane, value: float | None = None, direction: 
     k, name = sys_.plane_index(plane)
     value = default_plane_value(sys_, name) if value is None else float(value)
     t_tr = 200.0 * sys_.time_scale if t_transient is None else float(t_transient)
-    st = settings or OrbitSettings()
     # tight tolerances: the period estimate clusters points to 1e-3 of their spread
     sec = poincare_section(sys_, k, value, direction, t_transient=t_tr, n_points=n_points, y0=y0, method="dopri5",
                            rtol=1e-10, atol=_system_atol(sys_, 1e-10))
