@@ -392,6 +392,7 @@ def brake_system(params: Params):
 
     plane = preset_default(params, "plane_y_b")
     return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
-                  time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params), stiff_rate=stick_rate(params), limit=blowup_limit(params), state_names=STATE_NAMES,
+                  time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params),
+                  stiff_rate=stick_rate(params), limit=blowup_limit(params), state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
                   label=f"{params.name}, mu_s={params.mu_s}")
