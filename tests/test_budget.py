@@ -81,3 +81,74 @@ def test_fixed_step_above_stability_limit_warns_with_stable_step():
         except RuntimeError:
             pass  # may diverge after warning
     assert default_dt(p) * stick_rate(p) < budget.RK4_STABILITY
+
+
+def test_adaptive_step_bound_formula():
+    # factor x fixed steps + 100 000, grown as rtol^(-1/5) below the reference, capped
+    assert budget.adaptive_step_bound(10.0, 0.01, 1e-6) == int(budget.ADAPTIVE_STEP_FACTOR * 1000 + 100_000)
+    assert budget.adaptive_step_bound(10.0, 0.01, 1e-3) == budget.adaptive_step_bound(10.0, 0.01, 1e-6)
+    tight = budget.adaptive_step_bound(10.0, 0.01, 1e-11) - 100_000
+    assert tight == pytest.approx(budget.ADAPTIVE_STEP_FACTOR * 1000 * 10.0, rel=1e-6)  # (1e-6 / 1e-11)^(1/5) = 10
+    assert budget.adaptive_step_bound(1e300, 1e-300, 1e-6) == budget.MAX_STEPS
+    assert budget.adaptive_step_bound(float("inf"), 1.0, 1e-6) == budget.MAX_STEPS
+
+
+def _spiralling_system():
+    """x' = w v, v' = -w x, w' = w: a rotation whose angular speed grows as e^t, so an
+    adaptive integrator's step count grows without bound while |x|, |v| stay 1."""
+    import numpy as np
+    from numba import njit
+
+    from brakelib.dynamics.system import System
+
+    @njit
+    def rhs(y, p, out):
+        out[0] = y[2] * y[1]
+        out[1] = -y[2] * y[0]
+        out[2] = y[2]
+
+    @njit
+    def jac(y, p, J):
+        J[0, 0], J[0, 1], J[0, 2] = 0.0, y[2], y[1]
+        J[1, 0], J[1, 1], J[1, 2] = -y[2], 0.0, -y[0]
+        J[2, 0], J[2, 1], J[2, 2] = 0.0, 0.0, 1.0
+
+    return System(rhs=rhs, jac=jac, p=np.zeros(1), y0=np.array([1.0, 0.0, 1.0]), dt=0.01, label="spiral")
+
+
+def test_motion_whose_steps_grow_without_bound_stops_at_the_adaptive_bound():
+    from brakelib.dynamics.lyapunov import lyapunov_spectrum
+    from brakelib.dynamics.poincare import poincare_section
+
+    sys_ = _spiralling_system()
+    bound = budget.adaptive_step_bound(20.0, sys_.dt, 3e-5, rtol_ref=3e-5)
+    with pytest.raises(RuntimeError, match=r"after \d+ steps.*step count bound"):
+        lyapunov_spectrum(sys_, t_transient=10.0, t_total=10.0)
+    with pytest.raises(RuntimeError, match="step count bound"):
+        poincare_section(sys_, 2, 1e300, t_transient=0.0, n_points=None, t_total=20.0)  # plane never reached
+    # with room to spare it finishes: the bound, not the integrator, stopped it
+    spec = lyapunov_spectrum(sys_, t_transient=1.0, t_total=1.0, max_steps=10 * bound)
+    assert spec.steps < bound
+
+
+def test_bounded_chaos_stays_far_below_the_adaptive_bound():
+    import numpy as np
+
+    from brakelib.dynamics.lyapunov import RTOL, lyapunov_spectrum
+    from brakelib.dynamics.system import System
+    from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs
+
+    sys_ = System(rhs=lorenz_rhs, jac=lorenz_jac, p=LORENZ_P, y0=np.ones(3), dt=0.01, label="Lorenz")
+    spec = lyapunov_spectrum(sys_, t_transient=10.0, t_total=100.0)
+    assert spec.steps * 5 < budget.adaptive_step_bound(110.0, sys_.dt, RTOL, rtol_ref=RTOL)
+
+
+def test_escaping_real_brake_map_point_is_unbounded_not_a_stall():
+    """The 24 x 24 real-brake map point that ran for over 4 min (issue 9): its
+    velocities grow by ~1.5x per 0.01 s; it must come back as unbounded."""
+    from brakelib import presets
+    from brakelib.dynamics.maps import map_point
+
+    pt = map_point(presets.real().with_damping(0.1), 0.05, 0.3, None, 64, None, p=27.861267060200955,
+                   mu_s=0.4347826086956522)
+    assert pt.unbounded and pt.period == -1

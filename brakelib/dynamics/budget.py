@@ -8,6 +8,10 @@ Every entry point that integrates or allocates checks its request here first:
 - :func:`check_steps` -- a horizon of more than :data:`MAX_STEPS` fixed steps (about an
   hour of compiled work for the brake's 4-state tangent system) is refused;
 - :func:`check_samples` -- an output array above :data:`MAX_BYTES` is refused;
+- :func:`adaptive_step_bound` -- an adaptive run stops (with a clear error) after
+  :data:`ADAPTIVE_STEP_FACTOR` times the steps the system's stable fixed step would
+  take over the same span: a motion that needs more is growing without bound or the
+  tolerance is too tight, and would otherwise run for hours;
 - :func:`stability_warning` -- a fixed RK4 step above the stability limit of the
   fastest rate warns with the step that would be stable.
 
@@ -19,13 +23,16 @@ from __future__ import annotations
 import math
 import warnings
 
-__all__ = ["MAX_STEPS", "MAX_BYTES", "RK4_STABILITY", "check_step", "check_steps", "check_samples",
-           "stability_warning", "BudgetError"]
+__all__ = ["MAX_STEPS", "MAX_BYTES", "RK4_STABILITY", "ADAPTIVE_STEP_FACTOR", "check_step", "check_steps",
+           "check_samples", "adaptive_step_bound", "stability_warning", "BudgetError"]
 
 #: Largest number of integrator steps one call may take.
 MAX_STEPS = 2_000_000_000
 #: Largest output array one call may allocate, bytes (4 GiB).
 MAX_BYTES = 4 * 2**30
+#: An adaptive run may take this many times the steps of the system's stable fixed
+#: step over its span (see :func:`adaptive_step_bound`).
+ADAPTIVE_STEP_FACTOR = 10.0
 #: |h lambda| bound of classical RK4 on the negative real axis.
 RK4_STABILITY = 2.785
 
@@ -103,3 +110,25 @@ def stability_warning(dt: float, rate: float, *, name: str = "dt", unit: str = "
                       "or an adaptive method", RuntimeWarning, stacklevel=stacklevel)
         return True
     return False
+
+
+def adaptive_step_bound(span: float, dt: float, rtol: float, rtol_ref: float = 1e-6) -> int:
+    """Largest number of steps an adaptive run over ``span`` (time units) may take, for
+    a system whose stable fixed step is ``dt`` (:attr:`brakelib.dynamics.System.dt`;
+    for the brake the stick-zone stability limit): :data:`ADAPTIVE_STEP_FACTOR` x
+    span / dt, grown by (rtol_ref / rtol)^(1/5) below ``rtol_ref`` (a fifth-order
+    pair's step count grows as rtol^(-1/5)), plus 100 000, at most :data:`MAX_STEPS`.
+
+    A resolved bounded motion takes fewer: the adaptive engine takes 7 to 25 times
+    fewer steps than the fixed step on the paper's two nominal brakes, and an explicit
+    pair held at its stability limit in a stiff zone for the whole span takes about
+    span / dt. The most measured is 2.3x, on Figure 11a's fundamental model with 30%
+    damping and 0.8% of the normal load, whose fixed step underestimates the stick
+    rate (:func:`brakelib.model.equations.default_dt`); hence the factor 10. A motion
+    that needs more is growing without bound (the step shrinks as the speed grows: a
+    real-brake map point at p = 27.9 psi, mu_s = 0.435 ran past 4 min before this
+    bound and the blow-up limit of :func:`brakelib.model.equations.blowup_limit` were
+    tightened) or is asked for a tolerance it cannot meet."""
+    grow = max(1.0, (rtol_ref / float(rtol)) ** 0.2) if rtol > 0 else 1.0
+    steps = ADAPTIVE_STEP_FACTOR * grow * float(span) / float(dt) + 100_000
+    return int(min(MAX_STEPS, steps)) if math.isfinite(steps) else MAX_STEPS

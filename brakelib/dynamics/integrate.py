@@ -61,8 +61,9 @@ DIVERGED = 1
 STEP_UNDERFLOW = 2
 STEP_LIMIT = 3
 STATUS_MESSAGES = {
-    STEP_LIMIT: "step count bound reached (brakelib.dynamics.budget.MAX_STEPS); the tolerance is too tight or "
-    "the horizon too long for this system",
+    STEP_LIMIT: "step count bound reached (brakelib.dynamics.budget.adaptive_step_bound, or max_steps): the "
+    "motion needs far more steps than a resolved bounded one; it is growing without bound, or the tolerance is "
+    "too tight, or the horizon too long for this system",
     DIVERGED: "integration diverged (state not finite or beyond the blow-up limit); "
     "reduce the step dt (the stick zone is stiff) or check the parameters",
     STEP_UNDERFLOW: "adaptive step size fell below the minimum; the problem is too stiff for "

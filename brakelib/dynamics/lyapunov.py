@@ -638,7 +638,7 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
                       method: str | None = None, rtol: float | None = None, atol: float | None = None,
                       renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20, y0=None,
                       n_running: int = 200, rel_tol: float = 1e-4, n_vectors: int | None = None,
-                      progress: bool = False) -> LyapunovSpectrum:
+                      progress: bool = False, max_steps: int | None = None) -> LyapunovSpectrum:
     """Lyapunov spectrum of ``system`` (a :class:`~brakelib.dynamics.system.System` or
     a :class:`brakelib.Params`, i.e. the brake model of eqs. (1)-(5)).
 
@@ -652,9 +652,13 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
     step; for the brake :func:`brakelib.model.default_dt`, the stick-zone stability
     limit). Adaptive runs start from the system's step and renormalise every
     ``renorm_every`` system steps (``renorm_interval`` in s overrides). ``n_vectors``
-    = 1 computes lambda_1 alone. Exponents in 1/s (module docstring: units, chaos
-    test).
+    = 1 computes lambda_1 alone. ``max_steps`` bounds an adaptive run (default
+    :func:`brakelib.dynamics.budget.adaptive_step_bound` of the horizon: a run that
+    needs more raises RuntimeError instead of running for hours). Exponents in 1/s
+    (module docstring: units, chaos test).
     """
+    from brakelib.dynamics import budget
+
     sys_ = as_system(system)
     method = _method(method, dt)
     dt = sys_.dt if dt is None else float(dt)
@@ -668,9 +672,11 @@ def lyapunov_spectrum(system, t_transient=Periods(200), t_total=Periods(1000), d
     rtol = RTOL if rtol is None else rtol
     if atol is None:
         atol = sys_.atol * rtol / sys_.rtol if sys_.rtol > 0 else sys_.atol
-    return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=sys_.seconds(t_transient, "t_transient"),
-                                    t_total=sys_.seconds(t_total, "t_total"), dt=dt, method=method,
-                                    rtol=rtol, atol=atol,
+    t_tr, t_to = sys_.seconds(t_transient, "t_transient"), sys_.seconds(t_total, "t_total")
+    if max_steps is None and method != "rk4":
+        max_steps = budget.adaptive_step_bound(t_tr + t_to, sys_.dt, rtol, rtol_ref=RTOL)
+    return lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=t_tr, t_total=t_to, dt=dt,
+                                    method=method, rtol=rtol, atol=atol, max_steps=max_steps,
                                     renorm_every=renorm_every, renorm_interval=renorm_interval, n_blocks=n_blocks,
                                     limit=sys_.limit, n_running=n_running, rel_tol=rel_tol, n_vectors=n_vectors,
                                     progress=progress, label=sys_.label)
@@ -791,8 +797,8 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     hmin = 1e-14 * np.maximum(t_tr + t_to, 1e-300)
     limit = np.array([float(s.limit) for s in syss])
     kern = _kernels.kernel("lyapunov_batch", lyapunov_batch_kernel, s0.rhs, s0.jac, n)
-    kern(m, Z, Pm, _int.DOPRI5, float(rt), ats, hmin, limit, t_tr, tau, t_to, n_ren, int(n_blocks),
-         budget.MAX_STEPS,
+    max_steps = max(budget.adaptive_step_bound(a + b, s.dt, rt, rtol_ref=RTOL) for a, b, s in zip(t_tr, t_to, syss))
+    kern(m, Z, Pm, _int.DOPRI5, float(rt), ats, hmin, limit, t_tr, tau, t_to, n_ren, int(n_blocks), max_steps,
          WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
     out = []
     for i, s in enumerate(syss):

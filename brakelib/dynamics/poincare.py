@@ -195,7 +195,7 @@ def default_plane_value(system, plane="y_b") -> float:
 def poincare_section(system, plane="y_b", value: float | None = None, direction: int = 1, *,
                      t_transient=Periods(200), n_points: int | None = 200, t_total=None,
                      dt: float | None = None, method: str | None = None, y0=None, rtol: float | None = None,
-                     atol: float | None = None) -> PoincareSection:
+                     atol: float | None = None, max_steps: int | None = None) -> PoincareSection:
     """Poincare section of ``system`` (a System or the brake's :class:`brakelib.Params`)
     on ``plane`` = ``value``.
 
@@ -209,8 +209,11 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
     ``t_total``). If n_points is given without t_total, the time is capped at 20
     periods per point. ``method`` "dopri5" (adaptive, the default unless ``dt`` is
     given; ``rtol``/``atol`` default to the system's) or "rk4" (fixed step ``dt``,
-    default the system's step).
+    default the system's step). ``max_steps`` bounds an adaptive run (default
+    :func:`brakelib.dynamics.budget.adaptive_step_bound` of t_transient + t_total).
     """
+    from brakelib.dynamics import budget
+
     sys_ = as_system(system)
     k, name = sys_.plane_index(plane)
     value = default_plane_value(sys_, name) if value is None else value
@@ -224,8 +227,11 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
         t_total = 20.0 * sys_.time_scale * int(n_points)
     elif t_total is not None:
         t_total = sys_.seconds(t_total, "t_total")
+    rtol = sys_.rtol if rtol is None else rtol
+    if max_steps is None and method != "rk4" and t_total is not None:
+        max_steps = budget.adaptive_step_bound(t_transient + t_total, sys_.dt, rtol, rtol_ref=sys_.rtol)
     return poincare_section_system(sys_.rhs, sys_.jac, y, sys_.p, index=k, value=float(value),
                                    direction=direction, t_transient=t_transient, n_points=n_points,
-                                   t_total=t_total, dt=dt, method=method,
-                                   rtol=sys_.rtol if rtol is None else rtol, atol=sys_.atol if atol is None else atol,
-                                   limit=sys_.limit, plane_name=name, label=sys_.label)
+                                   t_total=t_total, dt=dt, method=method, rtol=rtol,
+                                   atol=sys_.atol if atol is None else atol, limit=sys_.limit, plane_name=name,
+                                   label=sys_.label, max_steps=max_steps)

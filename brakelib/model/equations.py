@@ -281,10 +281,20 @@ def default_dt(params: Params) -> float:
 
 
 def blowup_limit(params: Params) -> float:
-    """|state| above which an integration is declared divergent: 1e6 times the
-    static deflection N / k_a plus the velocity scale V (any physical motion of
-    this model stays many orders of magnitude below)."""
-    return 1e6 * (params.N / params.k_a + params.V)
+    """|state| above which an integration is declared divergent: 1e3 times the
+    static deflection N / k_a plus the velocity scale V (m, m/s).
+
+    Any bounded motion of this model stays orders of magnitude below: on the paper's
+    two brakes the largest state on an attractor is a few times V. A trajectory that
+    passes it is escaping (the bilateral-contact model can pump energy through a
+    tensile contact force), and catching it early matters: with the earlier bound of
+    1e6, a real-brake point at 10% damping (p = 27.9 psi, mu_s = 0.435) whose
+    velocities grew by about 1.5x per 0.01 s, with the step count growing with them,
+    ran for over 4 minutes before it could be called divergent; at 1e3 it is called
+    in about 0.12 s of model time. On Figure 11a's 30%-damping, 0.8%-load map, 37 of
+    1600 points grow the same way (by about 4.5x per 100 s) and are now reported as
+    unbounded instead of being averaged over a growing transient."""
+    return 1e3 * (params.N / params.k_a + params.V)
 
 
 @njit(cache=True)
