@@ -1,4 +1,5 @@
 """Lyapunov spectra: exactly known systems, Lorenz, the brake model's sum rule."""
+import dataclasses
 import math
 
 import numpy as np
@@ -106,3 +107,37 @@ def test_kaplan_yorke():
     assert L.kaplan_yorke([71, 0.0, -1062, -1.61e5]) == pytest.approx(2.07, abs=0.005)
     assert L.kaplan_yorke([-1, -2]) == 0.0
     assert L.kaplan_yorke([1, 0.5]) == 2.0
+
+
+def _lorenz_system():
+    from brakelib.dynamics.system import System
+
+    return System(rhs=lorenz_rhs, jac=lorenz_jac, p=LORENZ_P, y0=np.ones(3), dt=0.01, label="Lorenz")
+
+
+def test_tolerance_scan_converges_on_lorenz_and_tightens_the_sum_rule():
+    scan = L.tolerance_scan(_lorenz_system(), rtols=(1e-4, 1e-6, 1e-8), t_transient=20.0, t_total=300.0)
+    assert [s.rtol for s in scan.spectra] == [1e-4, 1e-6, 1e-8]
+    steps = [s.steps for s in scan.spectra]
+    assert steps[0] < steps[1] < steps[2]  # tighter tolerance, more steps
+    # Lorenz's trace is exactly -(sigma + 1 + beta): the sum-rule error shrinks with rtol
+    errs = [abs(s.sum_check) for s in scan.spectra]
+    assert errs[2] < errs[0] and errs[2] < 1e-4
+    # every tolerance agrees with Sprott's values within 3 standard errors, so the scan is converged at its loosest
+    for s in scan.spectra:
+        assert np.all(np.abs(s.exponents - [0.9056, 0.0, -14.5723]) <= 3 * s.stderr + 0.01)
+    assert scan.converged_rtol == 1e-4
+    assert len(scan.text().splitlines()) == 3 and "rtol   1e-04" in scan.text()
+
+
+def test_tolerance_scan_reports_no_converged_tolerance_when_the_tightest_disagree():
+    scan = L.tolerance_scan(_lorenz_system(), rtols=(1e-4, 1e-6), t_transient=5.0, t_total=50.0)
+    fake = L.ToleranceScan(rtols=scan.rtols, spectra=(scan.spectra[0], dataclasses.replace(
+        scan.spectra[1], exponents=scan.spectra[1].exponents + 10 * scan.spectra[1].stderr.max())), seconds=(0, 0))
+    assert not fake.agrees(0, 1) and fake.converged_rtol is None
+
+
+@pytest.mark.parametrize("bad", [(1e-4,), (1e-6, 1e-4), (1e-4, float("nan")), (1e-4, 0.0)])
+def test_tolerance_scan_bad_tolerances(bad):
+    with pytest.raises(ValueError, match="rtols="):
+        L.tolerance_scan(_lorenz_system(), rtols=bad, t_transient=1.0, t_total=1.0)

@@ -77,3 +77,23 @@ def test_prediction_errors():
     assert maps.largest_error([None]) == (None, 0)
     with pytest.raises(ValueError, match="criterion"):
         maps.prediction_errors(c, [0.5, 0.8, 0.6], "negative")
+
+
+def test_map_figure_leaves_unbounded_and_failed_points_grey():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from brakelib.book import plotting
+
+    lam = np.array([[1.0, -2.0, 0.0], [np.nan, 5.0, -0.1]])
+    unb = np.array([[False, False, True], [False, False, False]])
+    m = maps.LyapunovMap(x_name="p", x=np.array([1.0, 2.0, 3.0]), y_name="mu_s", y=np.array([0.3, 0.4]),
+                         lambda1=lam, stderr=np.zeros_like(lam), chaotic=lam > 0.5, unbounded=unb,
+                         period=np.zeros(lam.shape, int), sum_rule_ok=np.ones(lam.shape, bool), seconds=0.0,
+                         t_transient=1.0, t_total=1.0)
+    fig = plotting.lyapunov_map(m, xlabel="p")
+    mesh = fig.axes[0].collections[0]
+    arr = np.ma.asarray(mesh.get_array()).reshape(lam.shape)
+    assert arr.mask.tolist() == [[False, False, True], [True, False, False]]
+    assert mesh.norm.vmax == 5.0  # the colour scale ignores the masked points
+    assert mesh.cmap.get_bad()[:3] == pytest.approx((0.8, 0.8, 0.8))

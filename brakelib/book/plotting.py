@@ -354,20 +354,24 @@ def lyapunov_convergence(spectra, titles: Sequence[str]):
 
 def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
     """lambda_1 over a two-parameter grid (colour, symmetric log scale) with the
-    criteria of a :class:`~brakelib.criteria.CriticalCurve` drawn on top."""
+    criteria of a :class:`~brakelib.criteria.CriticalCurve` drawn on top. Unbounded
+    and failed points carry no exponent: they are left grey (unbounded ones crossed)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    lim = max(float(np.nanmax(np.abs(m.lambda1))), 1e-12)
+    lam = np.ma.masked_invalid(np.where(m.unbounded, np.nan, m.lambda1))
+    lim = max(float(np.abs(lam).max()) if lam.count() else 0.0, 1e-12)
     norm = mpl.colors.SymLogNorm(linthresh=lim / 100, vmin=-lim, vmax=lim)
-    mesh = ax.pcolormesh(m.x, m.y, m.lambda1, shading="nearest", cmap="RdBu_r", norm=norm)
+    cmap = mpl.colormaps["RdBu_r"].with_extremes(bad="0.8")
+    mesh = ax.pcolormesh(m.x, m.y, lam, shading="nearest", cmap=cmap, norm=norm)
     cb = fig.colorbar(mesh, ax=ax, label=r"$\lambda_1$ (1/s)")
     cb.set_ticks(_symlog_tick_values(-lim, lim, lim / 100))
     cb.ax.yaxis.set_major_formatter(_DECADE_FORMAT)
     cb.ax.yaxis.set_minor_locator(mpl.ticker.NullLocator())
+    ms = max(1.0, 60.0 / max(m.x.size, m.y.size))  # markers shrink with the grid (3 pt at 20 x 20)
     yy, xx = np.nonzero(m.chaotic)
-    ax.plot(m.x[xx], m.y[yy], "k.", ms=3, label=r"chaotic ($\lambda_1 > 2\,$s.e.)")
+    ax.plot(m.x[xx], m.y[yy], "k.", ms=ms, label=r"chaotic ($\lambda_1 > 2\,$s.e.)")
     yy, xx = np.nonzero(m.unbounded)
     if yy.size:
-        ax.plot(m.x[xx], m.y[yy], "x", color="0.3", ms=6, label="unbounded")
+        ax.plot(m.x[xx], m.y[yy], "x", color="0.3", ms=2 * ms, label="unbounded")
     if curves is not None:
         s, n = curves.arrays()
         ax.plot(curves.values, s, "k-", label="eq. (19)")

@@ -68,6 +68,7 @@ from brakelib.dynamics import kernels as _kernels
 from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_batch", "lyapunov_spectrum_system",
+           "ToleranceScan", "tolerance_scan",
            "lyapunov_kernel", "transient_kernel",
            "kaplan_yorke", "gram_schmidt"]
 
@@ -687,6 +688,65 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
     ``n_vectors=1``, about n times cheaper per step than the full spectrum. The
     result's ``exponents`` has one entry; see :func:`lyapunov_spectrum`."""
     return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)
+
+
+@dataclass(frozen=True)
+class ToleranceScan:
+    """Spectra of one system at a sequence of tightening tolerances (see
+    :func:`tolerance_scan`): ``rtols`` (loosest first), ``spectra`` (one
+    :class:`LyapunovSpectrum` each), ``seconds`` (wall time of each)."""
+
+    rtols: tuple
+    spectra: tuple
+    seconds: tuple
+
+    def agrees(self, i: int, j: int) -> bool:
+        """Spectra i and j agree: every exponent within two combined standard errors."""
+        a, b = self.spectra[i], self.spectra[j]
+        return bool(np.all(np.abs(a.exponents - b.exponents) <= 2 * np.hypot(a.stderr, b.stderr)))
+
+    @property
+    def converged_rtol(self) -> float | None:
+        """The loosest rtol whose spectrum agrees with every tighter one (None: the
+        tightest two disagree, so no tolerance of the scan is converged)."""
+        n = len(self.rtols)
+        for i in range(n - 1):
+            if all(self.agrees(i, j) for j in range(i + 1, n)):
+                return float(self.rtols[i])
+        return None
+
+    def text(self) -> str:
+        """One line per tolerance: the exponents +- standard errors (1/s), steps, seconds."""
+        def ex(s):
+            return ", ".join(f"{e:.3g} +- {err:.2g}" if abs(e) >= 1e4 else f"{e:.1f} +- {err:.1f}"
+                             for e, err in zip(s.exponents, s.stderr))
+        return "\n".join(f"rtol {r:7.0e}: [{ex(s)}] 1/s, {s.steps} steps, {t:.1f} s"
+                         for r, s, t in zip(self.rtols, self.spectra, self.seconds))
+
+
+def tolerance_scan(system, rtols=(3e-5, 3e-6, 3e-7, 3e-8), t_transient=Periods(200), t_total=Periods(1000),
+                   **kwargs) -> ToleranceScan:
+    """:func:`lyapunov_spectrum` of ``system`` at each of ``rtols`` (tightening), on the
+    same horizons and start state, to show which tolerance a published spectrum needs:
+    a tolerance is converged when its exponents agree with every tighter one within
+    two combined standard errors (:attr:`ToleranceScan.converged_rtol`). On the real
+    brake at 10% damping over 15000 squeal periods, rtol 3e-5 gives lambda_1 = 31 +- 6
+    and a zero exponent of -11 +- 4 1/s, against 58 +- 2 and -1 +- 3 at 3e-8: the
+    friction reversal through the stick band (about 0.4 us) needs a tight tolerance
+    where the fundamental model does not."""
+    rt = tuple(float(r) for r in rtols)
+    if len(rt) < 2 or any(not (math.isfinite(r) and r > 0) for r in rt):
+        raise ValueError(f"rtols={rtols!r}: need at least two finite tolerances > 0")
+    if any(b >= a for a, b in zip(rt, rt[1:])):
+        raise ValueError(f"rtols={rtols!r}: must decrease (loosest first)")
+    import time
+
+    spectra, secs = [], []
+    for r in rt:
+        t0 = time.perf_counter()
+        spectra.append(lyapunov_spectrum(system, t_transient, t_total, rtol=r, **kwargs))
+        secs.append(time.perf_counter() - t0)
+    return ToleranceScan(rtols=rt, spectra=tuple(spectra), seconds=tuple(secs))
 
 
 @njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
