@@ -394,3 +394,18 @@ def test_rk4_and_dopri5_agree():
     a = model.simulate(p, T, method="rk4", dt=0.0025, t_out=t_out)
     b = model.simulate(p, T, method="dopri5", rtol=1e-10, atol=1e-18, t_out=t_out)
     assert _rel_err(a.y, b.y, scale) < 1e-7
+
+
+def test_brake_system_scale_and_blowup_limit():
+    """The blow-up limit is BLOWUP_FACTOR x the state scale (N / k_a + V), and the
+    system carries that scale (finite-difference steps use it, not the limit)."""
+    from brakelib import presets
+    from brakelib.model import equations as eq
+
+    for p in (presets.fundamental(), presets.real()):
+        sys_ = p.as_system()
+        assert sys_.scale == pytest.approx(p.N / p.k_a + p.V, rel=1e-15)
+        assert sys_.limit == pytest.approx(eq.BLOWUP_FACTOR * sys_.scale, rel=1e-15)
+        # every state on the attractor stays far below the limit (Table 1 start, a few periods)
+        sim = eq.simulate(p, t_end=20 * sys_.time_scale, n_out=2001)
+        assert np.abs(sim.y).max() < 1e-2 * sys_.limit

@@ -551,7 +551,8 @@ def first_lyapunov_coefficient(system, x, h: float | None = None) -> float:
     cycle is born), l1 > 0 subcritical. Normalisation <q, q> = 1, <p, q> = 1, so
     l1 is in the units of 1 / (time x state^2) of that eigenvector; its sign is
     invariant. B and C by central differences of the analytical Jacobian with step
-    ``h`` (default 1e-4 of the state scale)."""
+    ``h`` (default 1e-4 of the system's :attr:`~brakelib.dynamics.system.System.scale`,
+    else of max(1, |x|))."""
     sys_ = as_system(system)
     n = sys_.n
     x = np.asarray(x, dtype=float)
@@ -574,7 +575,7 @@ def first_lyapunov_coefficient(system, x, h: float | None = None) -> float:
     pv = W[:, j]
     pv = pv / np.conj(np.vdot(pv, q))
     if h is None:
-        scale = sys_.limit / 1e6 if math.isfinite(sys_.limit) else max(1.0, float(np.max(np.abs(x))))
+        scale = sys_.scale if sys_.scale is not None else max(1.0, float(np.max(np.abs(x))))
         h = 1e-4 * scale
 
     def dJ(v):  # directional derivative of J along real v

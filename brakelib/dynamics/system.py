@@ -58,7 +58,9 @@ class System:
     ``label``: how messages name the system; ``rtol``/``atol``: default tolerances of
     the adaptive integrator (state units, scaled to the system); ``stiff_rate``: the
     fastest decay rate (1/time unit) if known, else 0: a fixed RK4 step above its
-    stability limit warns (:func:`brakelib.dynamics.budget.stability_warning`).
+    stability limit warns (:func:`brakelib.dynamics.budget.stability_warning`);
+    ``scale``: a typical magnitude of the state if known (finite-difference steps are
+    set from it), else None.
     """
 
     rhs: Any
@@ -75,6 +77,7 @@ class System:
     rtol: float = 1e-6
     atol: float = 1e-9
     stiff_rate: float = 0.0
+    scale: float | None = None
 
     @property
     def n(self) -> int:

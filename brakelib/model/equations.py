@@ -32,7 +32,8 @@ _self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attr
 
 __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
            "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
-           "initial_state", "blowup_limit", "NSTATE", "squeal_period", "default_atol", "RTOL"]
+           "initial_state", "blowup_limit", "BLOWUP_FACTOR", "state_scale", "NSTATE", "squeal_period", "default_atol",
+           "RTOL"]
 
 NSTATE = 4
 # Layout of the packed parameter vector used by the kernels.
@@ -280,6 +281,17 @@ def default_dt(params: Params) -> float:
     return min(natural_period(params) / STEPS_PER_PERIOD, 1.0 / stick_rate(params))
 
 
+#: The blow-up limit in units of :func:`state_scale` (see :func:`blowup_limit`).
+BLOWUP_FACTOR = 1e3
+
+
+def state_scale(params: Params) -> float:
+    """A typical magnitude of the state: the static deflection N / k_a plus the
+    velocity scale V (m, m/s; the two are added as numbers). Finite-difference steps
+    (e.g. the first Lyapunov coefficient) and the blow-up limit are set from it."""
+    return params.N / params.k_a + params.V
+
+
 def blowup_limit(params: Params) -> float:
     """|state| above which an integration is declared divergent: 1e3 times the
     static deflection N / k_a plus the velocity scale V (m, m/s).
@@ -294,7 +306,7 @@ def blowup_limit(params: Params) -> float:
     in about 0.12 s of model time. On Figure 11a's 30%-damping, 0.8%-load map, 37 of
     1600 points grow the same way (by about 4.5x per 100 s) and are now reported as
     unbounded instead of being averaged over a growing transient."""
-    return 1e3 * (params.N / params.k_a + params.V)
+    return BLOWUP_FACTOR * state_scale(params)
 
 
 @njit(cache=True)
@@ -395,7 +407,7 @@ def brake_system(params: Params):
     """Eqs. (1)-(5) for ``params`` as a :class:`brakelib.dynamics.system.System`:
     the compiled rhs/jac, the packed parameters, Table 1's start state
     (:func:`initial_state`), the default RK4 step (:func:`default_dt`), the squeal
-    period as time scale (s, :func:`squeal_period`), the blow-up limit, the paper's
+    period as time scale (s, :func:`squeal_period`), the state scale and blow-up limit, the paper's
     plane y_b for a preset, the static equilibrium and the adaptive tolerances
     (:data:`RTOL`, :func:`default_atol`)."""
     from brakelib.dynamics.system import System
@@ -403,6 +415,7 @@ def brake_system(params: Params):
     plane = preset_default(params, "plane_y_b")
     return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
                   time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params),
-                  stiff_rate=stick_rate(params), limit=blowup_limit(params), state_names=STATE_NAMES,
+                  stiff_rate=stick_rate(params), limit=blowup_limit(params), scale=state_scale(params),
+                  state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
                   label=f"{params.name}, mu_s={params.mu_s}")
