@@ -4,7 +4,7 @@
 #   make run NB=fundamental ARGS="-p mu_s 0.9"   one notebook -> its own _build/runs/<name>-<time>/
 #   make report PARAMS=my.toml                   your brake -> _build/reports/<name>/index.html
 #   make clean   remove _build (make distclean also removes .venv)
-#   make refresh-notebooks   (maintainers) re-execute the committed notebooks in place
+#   make refresh-notebooks [NB="a b"]   (maintainers) re-execute the committed notebooks in place
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -36,6 +36,16 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 export PYTHONDONTWRITEBYTECODE := 1
 # the book's API page imports brakelib from this tree
 export PYTHONPATH          := $(CURDIR)
+# The same floating-point results on every x86-64 CPU with AVX2, Intel with AVX-512 and
+# AMD alike: numpy's AVX-512 loops (tanh, exp, sin, ...) and OpenBLAS's per-CPU kernels
+# round differently from the AVX2 ones, and a chaotic trajectory amplifies a last-bit
+# difference into a different printed spectrum (nbval compares the notebooks' outputs:
+# the fundamental chapter's chaotic amplitude at mu_s = 0.85 read 0.6090 m/s on an
+# Intel Xeon and 0.6187 m/s on an AMD EPYC with the same code).
+ifeq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && uname -m),x86_64)
+export NPY_DISABLE_CPU_FEATURES := X86_V4 AVX512_ICL AVX512_SPR
+export OPENBLAS_CORETYPE        := Haswell
+endif
 # Executed notebooks and the staged book sources live in the build tree, so that
 # `make book` leaves `git status` clean.
 EXECUTED  := $(BUILD)/executed/book
@@ -112,9 +122,10 @@ notebooks: $(STAMP)
 	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED)
 
 # Maintainers: re-execute the committed notebooks in place (their outputs are what
-# nbval compares against), then review and commit them.
+# nbval compares against), then review and commit them; NB="real_brake suppression"
+# re-executes only those.
 refresh-notebooks: $(STAMP)
-	$(PY) tools/run_notebooks.py --in-place
+	$(PY) tools/run_notebooks.py --in-place $(foreach n,$(NB),--only $(n))
 	@echo "refresh-notebooks: review 'git diff book/' and commit the notebooks"
 
 # Build HTML from stored notebook outputs (execution is off in _config.yml): the

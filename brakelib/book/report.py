@@ -98,9 +98,11 @@ class Claim:
         }
 
 
-@dataclass
+@dataclass(repr=False)
 class ClaimTable:
-    """The claims of one book section. Add rows with :meth:`add`; :meth:`glue` them."""
+    """The claims of one book section. Add rows with :meth:`add`; :meth:`glue` them.
+    Its plain-text form (what nbval compares) is :meth:`text`, rounded to each
+    claim's digits, so that a last-bit difference between CPUs does not show."""
 
     section: str
     claims: list[Claim] = field(default_factory=list)
@@ -145,6 +147,9 @@ class ClaimTable:
             r = c.row()
             lines.append(f"{c.key:<32} paper={r['paper']:<28} ours={r['ours']:<28} {r['status']}")
         return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"ClaimTable({self.section!r})\n{self.text()}"
 
     def glue(self, display: bool = False) -> None:
         """Glue the HTML table as ``claims``, counts as ``claims_reproduced`` and
