@@ -154,6 +154,16 @@ def symlog_ticks(ax, linthresh: float, axis: str = "y") -> None:
     (ax.yaxis if axis == "y" else ax.xaxis).set_minor_locator(mpl.ticker.NullLocator())
 
 
+def log_axis(ax, axis: str = "x") -> None:
+    """A log scale on ``axis`` labelled with plain numbers at 1, 2 and 5 per decade
+    (2.5, 5, 10, 20, 40 psi rather than 3 x 10^0 ...), no minor labels."""
+    a = ax.xaxis if axis == "x" else ax.yaxis
+    (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
+    a.set_major_locator(mpl.ticker.LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    a.set_major_formatter(mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    a.set_minor_formatter(mpl.ticker.NullFormatter())
+
+
 def friction_curves(presets: Sequence[Params], v_max: float = 1.0, n: int = 4000):
     """Figure 3: eq. (5) and its bilinear approximation eq. (9) against sliding
     velocity zeta V (m/s) for each parameter set."""
@@ -381,7 +391,8 @@ def lyapunov_map(m, curves=None, xlabel: str = "theta_deg", title: str = ""):
     ax.set_ylabel(label(m.y_name))
     ax.set_ylim(m.y.min(), m.y.max())
     ax.set_title(title)
-    ax.legend(loc="lower right")
+    # below the axes: a filled map leaves no free corner
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=7, frameon=False)
     fig.tight_layout()
     return fig
 
