@@ -296,7 +296,7 @@ def issue9_rows(quick=False):
 def main(quick=False):
     p = presets.fundamental("text").replace(mu_s=0.85)
     period = model.natural_period(p)
-    rows = {"quick": quick}
+    rows = {"quick": quick, "load": os.getloadavg()[0]}
     nsteps = 200_000 if quick else 2_000_000
     # per-step timings, interleaved and repeated (shared machine: min over repeats)
     nb, cc, cf = [], [], []
@@ -371,13 +371,14 @@ def issue9_lines(r, met, ratio):
     return [
         "## Targets (issue 9)", "",
         f"Fundamental model at mu_s = 0.85, default horizons {n_tr:g} + {n_to:g} squeal periods "
-        f"(T = {T:.4g} s). Timings on the shared 2-core machine (other engineers' jobs ran at the same time): "
-        "single runs, noisy to +-30%.", "",
+        f"(T = {T:.4g} s). Timings on this 2-core machine, load average {r['load']:.1f} when the run began: "
+        "single runs, noisy to +-30% on a shared machine.", "",
         "| target | value | status |", "|---|---|---|",
         f"| adaptive spectrum >= 5x faster than RK4 at the default step | {sp:.2f}x ({t_ad:.2f} s, {ad.steps} steps "
         f"vs {t_rk:.2f} s, {rk.steps} steps) | {met(sp >= 5)} |",
         f"| lambda_1..3 within their stderr of the tight reference (adaptive rtol 1e-9, {t_ref:.1f} s) | "
-        f"diff {_fmt(d[:3])} vs stderr {_fmt(ad.stderr[:3])} | {met(ok13)} |",
+        f"diff {_fmt(d[:3])} vs stderr {_fmt(ad.stderr[:3])} (in combined stderr of the two runs: "
+        f"{_fmt(d[:3] / np.hypot(ad.stderr[:3], ref.stderr[:3]))}) | {met(ok13)} |",
         f"| lambda_4 within 1% | {ad.exponents[3]:.5g} vs {ref.exponents[3]:.5g} ({d[3] / abs(ref.exponents[3]):.2%}) "
         f"| {met(ok4)} |",
         f"| >= 100x vs solve_ivp DOP853 (extrapolated from the {r['window']:g} s window, 0.01 s QR segments) | "
@@ -404,6 +405,13 @@ def issue9_lines(r, met, ratio):
         "it gains in the slip phases and in the state-only transient. lambda_1 alone (one tangent vector, the path "
         "of maps and onsets) needs about 4x fewer steps than the full spectrum. A stiff (Rosenbrock or exponential) "
         "tangent step would be the next cure.",
+        "",
+        "The kernel against C: tanh and sech written through exp (tanh x = (1 - e^-2|x|) / (1 + e^-2|x|), "
+        "sech y = 2 e^-|y| / (1 + e^-2|y|), with expm1, with exp, with and without a clamp against denormals, with "
+        "mu and mu' sharing one evaluation) were tried in brakelib.model.friction on 2026-12-17 and made the numba "
+        "kernel slower here, 569-698 ns per RK4 tangent step against 489 ns with libm's tanh and cosh (C loop 463 "
+        "ns), although the bare exp pair is faster than tanh + cosh in a scalar loop (16-25 vs 35 ns): LLVM merges "
+        "the repeated tanh and cosh of rhs and jac, and not the rewritten forms. The libm forms stay.",
     ]
 
 
