@@ -93,52 +93,37 @@ def test_adaptive_step_bound_formula():
     assert budget.adaptive_step_bound(float("inf"), 1.0, 1e-6) == budget.MAX_STEPS
 
 
-def _spiralling_system():
-    """x' = w v, v' = -w x, w' = w: a rotation whose angular speed grows as e^t, so an
-    adaptive integrator's step count grows without bound while |x|, |v| stay 1."""
-    import numpy as np
-    from numba import njit
-
-    from brakelib.dynamics.system import System
-
-    @njit
-    def rhs(y, p, out):
-        out[0] = y[2] * y[1]
-        out[1] = -y[2] * y[0]
-        out[2] = y[2]
-
-    @njit
-    def jac(y, p, J):
-        J[0, 0], J[0, 1], J[0, 2] = 0.0, y[2], y[1]
-        J[1, 0], J[1, 1], J[1, 2] = -y[2], 0.0, -y[0]
-        J[2, 0], J[2, 1], J[2, 2] = 0.0, 0.0, 1.0
-
-    return System(rhs=rhs, jac=jac, p=np.zeros(1), y0=np.array([1.0, 0.0, 1.0]), dt=0.01, label="spiral")
-
-
-def test_motion_whose_steps_grow_without_bound_stops_at_the_adaptive_bound():
-    from brakelib.dynamics.lyapunov import lyapunov_spectrum
-    from brakelib.dynamics.poincare import poincare_section
-
-    sys_ = _spiralling_system()
-    bound = budget.adaptive_step_bound(20.0, sys_.dt, 3e-5, rtol_ref=3e-5)
-    with pytest.raises(RuntimeError, match=r"after \d+ steps.*step count bound"):
-        lyapunov_spectrum(sys_, t_transient=10.0, t_total=10.0)
-    with pytest.raises(RuntimeError, match="step count bound"):
-        poincare_section(sys_, 2, 1e300, t_transient=0.0, n_points=None, t_total=20.0)  # plane never reached
-    # with room to spare it finishes: the bound, not the integrator, stopped it
-    spec = lyapunov_spectrum(sys_, t_transient=1.0, t_total=1.0, max_steps=10 * bound)
-    assert spec.steps < bound
-
-
-def test_bounded_chaos_stays_far_below_the_adaptive_bound():
+def _lorenz(dt):
     import numpy as np
 
-    from brakelib.dynamics.lyapunov import RTOL, lyapunov_spectrum
     from brakelib.dynamics.system import System
     from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs
 
-    sys_ = System(rhs=lorenz_rhs, jac=lorenz_jac, p=LORENZ_P, y0=np.ones(3), dt=0.01, label="Lorenz")
+    return System(rhs=lorenz_rhs, jac=lorenz_jac, p=LORENZ_P, y0=np.ones(3), dt=dt, label="Lorenz")
+
+
+def test_run_that_needs_more_steps_than_the_bound_stops_with_a_clear_error():
+    """A system that declares a stable step of 10 time units (Lorenz needs ~60 steps per
+    unit) gets a bound of 10 x span / dt + 100 000 steps: over 10 000 units the run needs
+    ~6e5 and must stop at the bound, with the message naming it; with room it finishes."""
+    from brakelib.dynamics.lyapunov import RTOL, lyapunov_spectrum
+    from brakelib.dynamics.poincare import poincare_section
+
+    sys_ = _lorenz(10.0)
+    bound = budget.adaptive_step_bound(10_000.0, sys_.dt, RTOL, rtol_ref=RTOL)
+    assert bound == 110_000
+    with pytest.raises(RuntimeError, match=r"after 110000 steps.*step count bound"):
+        lyapunov_spectrum(sys_, t_transient=5_000.0, t_total=5_000.0)
+    with pytest.raises(RuntimeError, match="step count bound"):
+        poincare_section(sys_, 2, 1e300, t_transient=0.0, n_points=None, t_total=10_000.0)  # plane never reached
+    spec = lyapunov_spectrum(sys_, t_transient=10.0, t_total=100.0)
+    assert spec.steps < budget.adaptive_step_bound(110.0, sys_.dt, RTOL, rtol_ref=RTOL)
+
+
+def test_bounded_chaos_stays_far_below_the_adaptive_bound():
+    from brakelib.dynamics.lyapunov import RTOL, lyapunov_spectrum
+
+    sys_ = _lorenz(0.01)
     spec = lyapunov_spectrum(sys_, t_transient=10.0, t_total=100.0)
     assert spec.steps * 5 < budget.adaptive_step_bound(110.0, sys_.dt, RTOL, rtol_ref=RTOL)
 
