@@ -61,6 +61,8 @@ INLINE := module://matplotlib_inline.backend_inline
 notebooks refresh-notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
 
 JB_FLAGS ?= -W -n --keep-going
+# notebooks executed at once by `make book` (each chapter's serial cells leave a core idle)
+JOBS ?= 2
 
 .PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report test test-unit \
         test-notebooks test-browser kernels clean distclean
@@ -119,7 +121,7 @@ auto07p:
 # Run the notebooks (toc order) into the build tree; figures and their data go to
 # _build/executed/book/figures/.  The committed notebooks are not touched.
 notebooks: $(STAMP)
-	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED)
+	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
 
 # Maintainers: re-execute the committed notebooks in place (their outputs are what
 # nbval compares against), then review and commit them; NB="real_brake suppression"

@@ -140,3 +140,39 @@ def test_symlog_ticks_leave_the_linear_zone_unlabelled():
     assert min(abs(t) for t in ticks) >= 1.0  # the first label is a decade beyond linthresh
     assert len(ax.get_yticks()) <= 7
     plt.close(fig)
+
+
+def test_parallel_runs_start_longest_first_forward_the_arguments_and_stop_on_failure(tmp_path, monkeypatch):
+    import json
+    import subprocess
+    import threading
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    run, _ = _tools()
+    nbs = [Path(f"/book/{n}.ipynb") for n in ("a", "b", "c", "d")]
+    monkeypatch.setattr(run, "TIMES", tmp_path / "times.json")
+    calls, lock = [], threading.Lock()
+
+    def fake(cmd, capture_output, text, fail=()):
+        with lock:
+            calls.append(cmd[2:])
+        return SimpleNamespace(returncode=1 if cmd[3] in fail else 0, stdout="", stderr="")
+
+    monkeypatch.setattr(subprocess, "run", fake)
+    args = SimpleNamespace(jobs=1)
+    argv = ["--output-dir", "/x", "--jobs", "2", "--only", "a", "-p", "n", "3"]
+    assert run.run_parallel(nbs, args, argv) == 0
+    # no recorded times: the book's order reversed; --only/--jobs dropped, the rest forwarded
+    assert [c[1] for c in calls] == ["d", "c", "b", "a"]
+    assert all(c[0] == "--only" and c[2:] == ["--output-dir", "/x", "-p", "n", "3"] for c in calls)
+    assert set(json.loads((tmp_path / "times.json").read_text())) == {"a", "b", "c", "d"}
+    (tmp_path / "times.json").write_text(json.dumps({"a": 9.0, "b": 1.0, "c": 5.0, "d": 2.0}))
+    calls.clear()
+    assert run.run_parallel(nbs, args, []) == 0
+    assert [c[1] for c in calls] == ["a", "c", "d", "b"]  # longest first
+    calls.clear()
+    monkeypatch.setattr(subprocess, "run", lambda cmd, **kw: fake(cmd, **kw, fail=("c",)))
+    assert run.run_parallel(nbs, args, []) == 1
+    assert [c[1] for c in calls] == ["a", "c"]  # one job at a time: nothing starts after the failure
+    assert json.loads((tmp_path / "times.json").read_text()) == {"a": 9.0, "b": 1.0, "c": 5.0, "d": 2.0}

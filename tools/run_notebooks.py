@@ -94,6 +94,8 @@ def parse(argv):
     where.add_argument("--in-place", action="store_true", help="overwrite the committed notebooks (maintainers)")
     where.add_argument("--run", action="store_true", help="one fresh folder per notebook under _build/runs/")
     ap.add_argument("--kernel", default="python3")
+    ap.add_argument("--jobs", type=int, default=1, metavar="N",
+                    help="run up to N notebooks at once (each in its own process; not with --run)")
     ap.add_argument("-p", "--parameters", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
     ap.add_argument("-r", "--parameters_raw", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
     ap.add_argument("-y", "--parameters_yaml", action="append", default=[], metavar="YAML")
@@ -194,6 +196,8 @@ def main(argv=None) -> int:
     if outdir:
         outdir.mkdir(parents=True, exist_ok=True)
 
+    if a.jobs > 1 and len(nbs) > 1 and not a.run:
+        return run_parallel(nbs, a, argv if argv is not None else sys.argv[1:])
     timings, failed = [], None
     total0 = time.perf_counter()
     for nb in nbs:
@@ -220,6 +224,65 @@ def main(argv=None) -> int:
             print(f"  {name:<32s} {dt:8.1f} s  {'FAILED' if error else 'ok'}")
         print(f"  {'total':<32s} {time.perf_counter() - total0:8.1f} s")
     return 1 if failed is not None else 0
+
+
+TIMES = ROOT / "_build" / "cache" / "notebook_seconds.json"
+
+
+def run_parallel(nbs, a, argv) -> int:
+    """``--jobs N``: each notebook in its own ``run_notebooks.py --only NAME`` process,
+    N at a time, the longest first (by the seconds recorded in the last parallel run,
+    else the book's order reversed: its later chapters are its heaviest), so that the
+    cores stay busy while one chapter runs serial cells. Stops starting new ones after
+    a failure; the exit status is 1 if any failed."""
+    import json
+    from concurrent.futures import ThreadPoolExecutor
+
+    base = []
+    skip = False
+    for x in argv:  # the same arguments, without --only/--jobs
+        if skip:
+            skip = False
+            continue
+        if x in ("--only", "--jobs"):
+            skip = True
+            continue
+        if x.startswith(("--only=", "--jobs=")):
+            continue
+        base.append(x)
+    try:
+        known = json.loads(TIMES.read_text())
+    except (OSError, ValueError):
+        known = {}
+    order = sorted(nbs, key=lambda nb: (-known.get(nb.stem, 0.0), -nbs.index(nb)))
+    failed: list[str] = []
+    seconds: dict[str, float] = {}
+
+    def one(nb):
+        if failed:
+            return nb, None
+        t0 = time.perf_counter()
+        done = subprocess.run([sys.executable, __file__, "--only", nb.stem, *base], capture_output=True, text=True)
+        seconds[nb.stem] = time.perf_counter() - t0
+        sys.stdout.write(done.stdout)
+        sys.stderr.write(done.stderr)
+        if done.returncode != 0:
+            failed.append(nb.name)
+        return nb, done.returncode
+
+    total0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        results = list(pool.map(one, order))
+    print(f"run_notebooks: timings ({a.jobs} at a time)")
+    for nb in nbs:
+        rc = dict((r[0], r[1]) for r in results).get(nb)
+        status = "not run" if rc is None else ("ok" if rc == 0 else "FAILED")
+        print(f"  {nb.name:<32s} {seconds.get(nb.stem, 0.0):8.1f} s  {status}")
+    print(f"  {'total':<32s} {time.perf_counter() - total0:8.1f} s")
+    if not failed:
+        TIMES.parent.mkdir(parents=True, exist_ok=True)
+        TIMES.write_text(json.dumps(seconds, indent=1))
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
