@@ -171,8 +171,10 @@ def test_parallel_runs_start_longest_first_forward_the_arguments_and_stop_on_fai
     calls.clear()
     assert run.run_parallel(nbs, args, []) == 0
     assert [c[1] for c in calls] == ["a", "c", "d", "b"]  # longest first
+    (tmp_path / "times.json").write_text(json.dumps({"a": 9.0, "b": 1.0, "c": 5.0, "d": 2.0}))
     calls.clear()
     monkeypatch.setattr(subprocess, "run", lambda cmd, **kw: fake(cmd, **kw, fail=("c",)))
     assert run.run_parallel(nbs, args, []) == 1
     assert [c[1] for c in calls] == ["a", "c"]  # one job at a time: nothing starts after the failure
+    # a failed run leaves the recorded times as they were
     assert json.loads((tmp_path / "times.json").read_text()) == {"a": 9.0, "b": 1.0, "c": 5.0, "d": 2.0}
