@@ -178,3 +178,11 @@ def test_parallel_runs_start_longest_first_forward_the_arguments_and_stop_on_fai
     assert [c[1] for c in calls] == ["a", "c"]  # one job at a time: nothing starts after the failure
     # a failed run leaves the recorded times as they were
     assert json.loads((tmp_path / "times.json").read_text()) == {"a": 9.0, "b": 1.0, "c": 5.0, "d": 2.0}
+
+
+@pytest.mark.parametrize("bad", ["0", "-2", "two"])
+def test_jobs_must_be_a_positive_count(bad, capsys):
+    run, _ = _tools()
+    with pytest.raises(SystemExit):
+        run.parse(["--jobs", bad])
+    assert "--jobs" in capsys.readouterr().err

@@ -99,7 +99,10 @@ def parse(argv):
     ap.add_argument("-p", "--parameters", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
     ap.add_argument("-r", "--parameters_raw", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
     ap.add_argument("-y", "--parameters_yaml", action="append", default=[], metavar="YAML")
-    return ap.parse_args(argv)
+    a = ap.parse_args(argv)
+    if a.jobs < 1:
+        ap.error(f"--jobs {a.jobs}: must be at least 1")
+    return a
 
 
 def select(only):
@@ -273,9 +276,10 @@ def run_parallel(nbs, a, argv) -> int:
     total0 = time.perf_counter()
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         results = list(pool.map(one, order))
+    codes = dict(results)
     print(f"run_notebooks: timings ({a.jobs} at a time)")
     for nb in nbs:
-        rc = dict((r[0], r[1]) for r in results).get(nb)
+        rc = codes.get(nb)
         status = "not run" if rc is None else ("ok" if rc == 0 else "FAILED")
         print(f"  {nb.name:<32s} {seconds.get(nb.stem, 0.0):8.1f} s  {status}")
     print(f"  {'total':<32s} {time.perf_counter() - total0:8.1f} s")

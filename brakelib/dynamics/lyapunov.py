@@ -68,7 +68,7 @@ from brakelib.dynamics import kernels as _kernels
 from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_batch", "lyapunov_spectrum_system",
-           "ToleranceScan", "tolerance_scan",
+           "ToleranceScan", "tolerance_scan", "agreement",
            "lyapunov_kernel", "transient_kernel",
            "kaplan_yorke", "gram_schmidt"]
 
@@ -690,6 +690,12 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
     return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)
 
 
+def agreement(a: LyapunovSpectrum, b: LyapunovSpectrum, k: float = 2.0) -> np.ndarray:
+    """Per exponent, whether spectra ``a`` and ``b`` (of one system, e.g. at two
+    tolerances or steps) agree within ``k`` combined standard errors."""
+    return np.abs(a.exponents - b.exponents) <= k * np.hypot(a.stderr, b.stderr)
+
+
 @dataclass(frozen=True)
 class ToleranceScan:
     """Spectra of one system at a sequence of tightening tolerances (see
@@ -702,8 +708,7 @@ class ToleranceScan:
 
     def agrees(self, i: int, j: int) -> bool:
         """Spectra i and j agree: every exponent within two combined standard errors."""
-        a, b = self.spectra[i], self.spectra[j]
-        return bool(np.all(np.abs(a.exponents - b.exponents) <= 2 * np.hypot(a.stderr, b.stderr)))
+        return bool(np.all(agreement(self.spectra[i], self.spectra[j])))
 
     @property
     def converged_rtol(self) -> float | None:
