@@ -172,9 +172,11 @@ test: $(STAMP) browser auto07p
 	if [ -n "$$failed" ]; then echo "make test: FAILED steps:$$failed"; exit 1; fi; \
 	echo "make test: all steps succeeded"
 
+# unit tests on $(JOBS) workers, one test file per worker at a time (--dist loadfile: a
+# file's tests share the kernels its first test compiled)
 test-unit: $(STAMP)
-	@echo "=== unit tests: pytest tests -m 'not browser'"
-	@rc=0; $(PY) -m pytest tests -m "not browser" || rc=$$?; \
+	@echo "=== unit tests: pytest tests -m 'not browser' -n $(JOBS) --dist loadfile"
+	@rc=0; $(PY) -m pytest tests -m "not browser" -n $(JOBS) --dist loadfile || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "test-unit: no unit tests collected"; rc=0; fi; exit $$rc
 
 test-notebooks: $(STAMP)
