@@ -243,3 +243,68 @@ def test_search_settings_validate():
             SearchSettings(**bad)
     with pytest.raises(ValueError, match="no_negative_sliding"):
         mu_crit_of(real(), None, NS, no_negative_sliding="maybe")
+
+
+@pytest.fixture(scope="module")
+def sensitivity(nominal):
+    from brakelib.design.suppression import table2_sensitivity
+
+    return table2_sensitivity(nominal, target=1.0, step=0.1, parameters=("m_a", "k_b", "theta", "theta_A"))
+
+
+def test_sensitivity_base_is_the_table_and_a_higher_target_needs_a_larger_change(nominal, sensitivity):
+    # the smallest change reaching mu_crit >= 1.1 also reaches 1.0, so it is never smaller than 1.0's, and 1.0's
+    # never smaller than 0.9's: true of a search that finds the smallest change, false of one that does not
+    base = suppression_table(nominal, target=1.0, parameters=("m_a", "k_b", "theta", "theta_A"))
+    assert [(r.decrease_pct, r.increase_pct) for r in sensitivity.base.rows] == \
+        [(r.decrease_pct, r.increase_pct) for r in base.rows]
+    lo, hi = sensitivity.tables["target -10%"], sensitivity.tables["target +10%"]
+    compared = 0
+    for rl, rb, rh in zip(lo.rows, base.rows, hi.rows):
+        for attr in ("decrease_pct", "increase_pct"):
+            vals = [getattr(r, attr) for r in (rl, rb, rh)]
+            if all(v is not None for v in vals):
+                mags = [abs(math.log1p(v / 100)) for v in vals]
+                assert mags[0] <= mags[1] + 1e-9 <= mags[2] + 2e-9, (rb.parameter, attr, vals)
+                compared += 1
+    assert compared >= 4
+    for r in base.rows:
+        for d, v in (("decrease", r.decrease_pct), ("increase", r.increase_pct)):
+            a, b = sensitivity.spread(r.parameter, d)
+            assert (a is None) == (v is None) or not sensitivity.possible_everywhere(r.parameter, d)
+            if v is not None:
+                assert a <= v <= b
+
+
+def test_more_damping_needs_a_smaller_mass_change(sensitivity):
+    # eq. (21): damping adds to the stabilising side, so the m_a increase that reaches the target shrinks
+    up = next(r for r in sensitivity.tables["damping +10%"].rows if r.parameter == "m_a").increase_pct
+    down = next(r for r in sensitivity.tables["damping -10%"].rows if r.parameter == "m_a").increase_pct
+    assert up < down
+
+
+@pytest.mark.parametrize("step", [0, 1, -0.1, float("nan"), "10%"])
+def test_sensitivity_step_is_validated(nominal, step):
+    from brakelib.design.suppression import table2_sensitivity
+
+    with pytest.raises(ValueError, match="step="):
+        table2_sensitivity(nominal, step=step)
+
+
+def test_spread_names_bad_arguments(sensitivity):
+    with pytest.raises(ValueError, match="direction="):
+        sensitivity.spread("m_a", "up")
+    with pytest.raises(ValueError, match="parameter="):
+        sensitivity.spread("m_b", "increase")
+
+
+def test_combined_change_applied_moves_exactly_its_parameters(nominal):
+    r = smallest_combined_change(nominal, ("m_a", "k_a", "k_b"), criterion="stiffness")
+    after = r.applied(nominal)
+    for name in ("m_a", "k_a", "k_b"):
+        assert getattr(after, name) == pytest.approx(getattr(nominal, name) * (1 + r.changes_pct[name] / 100), rel=1e-12)
+    assert after.replace(m_a=nominal.m_a, k_a=nominal.k_a, k_b=nominal.k_b) == nominal
+    assert mu_crit_of(after, None, "stiffness")[0] >= 1.0 - 1e-6
+    bad = smallest_combined_change(nominal, ("m_a", "k_a"), bounds=(-1.0, 1.0), criterion="stiffness")
+    with pytest.raises(ValueError, match="not feasible"):
+        bad.applied(nominal)

@@ -466,28 +466,43 @@ def _changed_value(params, name: str, pct) -> str:
     return f"{v:.3g}" + ("" if unit == "1" else f" {unit}")
 
 
-def suppression_html(table, paper: bool = True, params=None) -> str:
+def suppression_html(table, paper: bool = True, params=None, sensitivity=None) -> str:
     """Table 2 as HTML: our decrease/increase (three significant figures) beside the
-    paper's (``paper=False``: ours only, for a brake that is not the paper's), and, with
-    the brake's ``params``, the parameter's value each change leads to, in its unit."""
+    paper's (``paper=False``: ours only, for a brake that is not the paper's); with
+    the brake's ``params``, the parameter's value each change leads to, in its unit;
+    with a :class:`~brakelib.design.suppression.Table2Sensitivity`, the range each
+    entry spans when the target and the damping move by its step ("n.p. in a
+    variant" where the change is not possible in every one of them)."""
     from brakelib.book.paper import PAPER_TABLE2
 
     def ppct(v):
         return "—" if v is None else f"{v:+.0f}%"
 
-    def ours(name, v):
+    def ours(name, v, direction):
         phys = _changed_value(params, name, v)
-        return f"<td>{_pct3(v)}" + (f"<br><span class='phys'>{html.escape(phys)}</span>" if phys else "") + "</td>"
+        cell = f"<td>{_pct3(v)}" + (f"<br><span class='phys'>{html.escape(phys)}</span>" if phys else "")
+        if sensitivity is not None:
+            lo, hi = sensitivity.spread(name, direction)
+            if lo is not None:
+                rng = _pct3(lo) if _pct3(lo) == _pct3(hi) else f"{_pct3(lo)} .. {_pct3(hi)}"
+                if not sensitivity.possible_everywhere(name, direction):
+                    rng += ", n.p. in a variant"
+                cell += f"<br><span class='phys'>{html.escape(rng)}</span>"
+        return cell + "</td>"
 
     rows = []
     for r in table.rows:
         pd, pi = PAPER_TABLE2.get(r.parameter, (None, None))
         theirs = f"<td>{ppct(pd)}</td><td>{ppct(pi)}</td>" if paper else ""
-        rows.append(f"<tr><td>{r.parameter}</td>{ours(r.parameter, r.decrease_pct)}{ours(r.parameter, r.increase_pct)}"
-                    f"{theirs}<td>{html.escape(r.reason)}</td></tr>")
+        rows.append(f"<tr><td>{r.parameter}</td>{ours(r.parameter, r.decrease_pct, 'decrease')}"
+                    f"{ours(r.parameter, r.increase_pct, 'increase')}{theirs}<td>{html.escape(r.reason)}</td></tr>")
     head = "<tr><th>parameter</th><th>ours: decrease</th><th>ours: increase</th>" + \
            ("<th>paper: decrease</th><th>paper: increase</th>" if paper else "") + "<th>note</th></tr>"
-    return f"<table class='table2'><thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
+    cap = ""
+    if sensitivity is not None:
+        cap = (f"<caption>Each entry: the change, the value it leads to, and the range of the change when the target "
+               f"and both dampings move by &plusmn;{100 * sensitivity.step:.0f}%.</caption>")
+    return f"<table class='table2'>{cap}<thead>{head}</thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def poincare_maps(sections, titles: Sequence[str], x: str = "y_a", y: str = "v_a", ncols: int = 3):

@@ -78,6 +78,8 @@ __all__ = [
     "Table2Cell",
     "Table2Comparison",
     "table2_normalisations",
+    "Table2Sensitivity",
+    "table2_sensitivity",
 ]
 
 #: Table 2's parameters, in the paper's order.
@@ -636,6 +638,80 @@ def table2_normalisations(params: Params, normalisations: Sequence[str] = NORMAL
 
 
 # ---------------------------------------------------------------------------
+# how firm the table is: the target and the damping moved
+@dataclass(frozen=True)
+class Table2Sensitivity:
+    """Table 2 again with the target and the damping moved by +- ``step`` (a fraction),
+    from :func:`table2_sensitivity`: ``base`` the table itself, ``tables`` the four
+    variants keyed "target -10%", "target +10%", "damping -10%", "damping +10%"."""
+
+    step: float
+    base: SuppressionTable
+    tables: dict[str, SuppressionTable]
+
+    def spread(self, parameter: str, direction: str) -> tuple[float | None, float | None]:
+        """(smallest, largest) % change over the base table and its variants, for one
+        entry (``direction`` "decrease" or "increase"); (None, None) where no variant
+        has a possible change, and None bounds are never mixed with numbers: an entry
+        possible in some variants only gives the range of those."""
+        if direction not in ("decrease", "increase"):
+            raise ValueError(f"direction={direction!r}: must be 'decrease' or 'increase'")
+        vals = []
+        for t in (self.base, *self.tables.values()):
+            row = next((r for r in t.rows if r.parameter == parameter), None)
+            if row is None:
+                raise ValueError(f"parameter={parameter!r}: not a row of this table")
+            v = row.decrease_pct if direction == "decrease" else row.increase_pct
+            if v is not None:
+                vals.append(v)
+        return (min(vals), max(vals)) if vals else (None, None)
+
+    def possible_everywhere(self, parameter: str, direction: str) -> bool:
+        """Whether the entry is possible in the base table and in every variant."""
+        return all(
+            (r.decrease_pct if direction == "decrease" else r.increase_pct) is not None
+            for t in (self.base, *self.tables.values()) for r in t.rows if r.parameter == parameter)
+
+
+def table2_sensitivity(params: Params, target: float = 1.0, step: float = 0.1, **table_kwargs) -> Table2Sensitivity:
+    """Table 2 (:func:`suppression_table`) for ``params`` and for the target and both
+    modal dampings moved by -step and +step: how much each required change moves
+    when the goal or the damping (the least certain inputs of a real brake) is off by
+    ``step`` (default 10%).
+
+    Parameters
+    ----------
+    params : Params
+        The brake (the paper's Table 2: ``real().with_damping(0.1)``).
+    target : float
+        mu_crit to reach (dimensionless), > 0.
+    step : float
+        Relative move of the target and of the damping, 0 < step < 1.
+    **table_kwargs
+        Passed to :func:`suppression_table` (criterion, parameters, ...).
+
+    Returns
+    -------
+    Table2Sensitivity
+
+    Raises
+    ------
+    ValueError
+        For a step outside (0, 1) or a bad target (see :func:`suppression_table`).
+    """
+    if not (isinstance(step, (int, float, np.floating)) and math.isfinite(step) and 0 < step < 1):
+        raise ValueError(f"step={step!r}: must be in (0, 1) (a fraction: 0.1 moves target and damping by 10%)")
+    target = _check_target(target)
+    base = suppression_table(params, target=target, **table_kwargs)
+    pct = f"{100 * step:.0f}%"
+    tables = {f"target -{pct}": suppression_table(params, target=target * (1 - step), **table_kwargs),
+              f"target +{pct}": suppression_table(params, target=target * (1 + step), **table_kwargs),
+              f"damping -{pct}": suppression_table(params.with_damping(1 - step), target=target, **table_kwargs),
+              f"damping +{pct}": suppression_table(params.with_damping(1 + step), target=target, **table_kwargs)}
+    return Table2Sensitivity(float(step), base, tables)
+
+
+# ---------------------------------------------------------------------------
 # beyond the paper: smallest combined change
 @dataclass(frozen=True)
 class CombinedChange:
@@ -651,6 +727,24 @@ class CombinedChange:
     target: float
     criterion: str
     message: str
+
+    def applied(self, params: Params) -> Params:
+        """``params`` with the combined change made, for simulating the brake after it.
+
+        Raises
+        ------
+        ValueError
+            If the change is not feasible, or changes a parameter that is not a field of
+            :class:`~brakelib.Params` (zeta_c, k_mu2: friction-law overrides).
+        """
+        if not self.feasible or self.changes_pct is None:
+            raise ValueError(f"combined change: not feasible ({self.message}); nothing to apply")
+        factors = {k: 1.0 + v / 100.0 for k, v in self.changes_pct.items()}
+        changed, over = _apply(params, factors)
+        if over:
+            raise ValueError(f"combined change of {', '.join(over)}: friction-law overrides, not Params fields; "
+                             "it cannot be simulated")
+        return changed
 
     def as_dict(self) -> dict[str, Any]:
         mc = self.mu_crit if self.mu_crit is None or math.isfinite(self.mu_crit) else None
