@@ -54,3 +54,29 @@ def test_reconcile_names_both_sides_and_their_agreement():
 def test_a_plane_never_crossed_is_said_so():
     m = classify_motion(spec([11.4, 0.8, -233.0, -2.8e5], [13.0, 59.0, 15.0, 7.8e3], False), -1, math.nan)
     assert m.kind == "no section" and "does not reach the section plane" in m.text
+
+
+def test_section_plane_is_the_papers_for_its_brakes_and_the_equilibrium_otherwise():
+    from brakelib.book.verdict import section_plane
+    from brakelib.model import equations, presets
+
+    fund, real = presets.fundamental(), presets.real()
+    assert section_plane(fund) == presets.preset_default(presets.preset("fundamental"), "plane_y_b")
+    assert section_plane(real) == presets.preset_default(presets.preset("real"), "plane_y_b")
+    other = real.replace(k_b=2 * real.k_b)
+    assert section_plane(other) == pytest.approx(float(equations.equilibrium(other).y[1]), rel=1e-12)
+
+
+def test_motion_at_a_brake_whose_equilibrium_is_stable_is_decaying():
+    from brakelib.book.verdict import motion_at
+    from brakelib.dynamics import lyapunov
+    from brakelib.dynamics.system import Periods
+    from brakelib.model import presets, stability
+
+    brake = presets.real(c_a=360, c_b=1300)
+    brake = brake.replace(mu_s=0.5 * stability.hopf_mu(brake, friction_slope=True))
+    # the independent reference: every eigenvalue of the exact linearisation decays
+    assert np.all(stability.full_eigenvalues(brake, friction_slope=True).real < 0)
+    spec = lyapunov.lyapunov_spectrum(brake, Periods(50), Periods(300))
+    motion, sec = motion_at(brake, spec, brake.as_system().seconds(Periods(50)), n_points=32)
+    assert motion.kind == "decaying", motion.text

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from brakelib.book.verdict import classify_motion, oscillation_frequency, reconcile
+from brakelib.book.verdict import motion_at, reconcile, section_plane
 from brakelib.model.params import Params
 
 __all__ = ["ReportSettings", "ReportResult", "brake_report"]
@@ -120,20 +120,6 @@ def _fmt(v, digits: int = 4) -> str:
     return fmt(v, digits)
 
 
-def _plane(params: Params) -> float:
-    """The section plane y_b, m: the paper's (0.6 m fundamental, 0 real) for the paper's
-    brakes (:func:`brakelib.book.paper.is_paper_brake`), else the plane through the
-    brake's static equilibrium, as :mod:`brakelib.dynamics.maps` takes it: a kHz brake
-    whose motion is microns never reaches y_b = 0.6 m, and its section was empty."""
-    from brakelib.book import paper
-    from brakelib.model import equations, presets
-
-    for name in ("fundamental", "real"):
-        if paper.is_paper_brake(params, name):
-            return float(presets.preset_default(presets.preset(name), "plane_y_b"))
-    return float(equations.equilibrium(params).y[1])
-
-
 def _sound(params, name: str, figure) -> str:
     """One second of the squeal as a player (data-URI WAV, offline) with its
     spectrogram (:func:`brakelib.model.sound.squeal_audio`), or why there is none."""
@@ -152,14 +138,6 @@ def _sound(params, name: str, figure) -> str:
     return audio.audio_html(snd, snd.caption())
 
 
-def _motion(spec, sec):
-    """The motion at mu_s from the spectrum and the section (:func:`brakelib.book.verdict.classify_motion`)."""
-    from brakelib.dynamics.bifurcation import estimate_period
-
-    period = estimate_period(sec.points, sec.index)
-    return classify_motion(spec, period, oscillation_frequency(sec.times))
-
-
 def brake_report(params: Params, folder: str | Path, settings: ReportSettings = ReportSettings(),
                  title: str | None = None, progress=None) -> ReportResult:
     """Run the analyses listed in the module docstring for ``params`` and write
@@ -168,7 +146,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
 
     from brakelib.book import plotting
     from brakelib.design import suppression
-    from brakelib.dynamics import bifurcation, lyapunov, onset, poincare
+    from brakelib.dynamics import bifurcation, lyapunov, onset
     from brakelib.dynamics import continuation as cont
     from brakelib.model import criteria, equations, friction, stability
 
@@ -180,7 +158,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
     period = equations.natural_period(params)
     t_tr = settings.transient_periods * period
     t_ly = settings.lyapunov_periods * period
-    plane = _plane(params)
+    plane = section_plane(params)
     mu_lo, mu_hi = settings.mu_range or (0.7 * params.mu_s, 1.1 * params.mu_s)
     res = ReportResult(folder=folder, index=folder / "index.html")
     sections: list[str] = []
@@ -257,14 +235,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
     # 3. Poincare section -------------------------------------------------------
     t0 = time.perf_counter()
     say("Poincare section")
-    sec = poincare.poincare_section(params, "y_b", plane, direction=0, t_transient=t_tr,
-                                    n_points=settings.section_points, dt=settings.dt)
-    motion = _motion(spec, sec)
-    if motion.kind == "not settled":  # a transient: measured again over a four times longer one
-        say("Poincare section again after a longer transient")
-        sec = poincare.poincare_section(params, "y_b", plane, direction=0, t_transient=4 * t_tr, y0=sec.final_state,
-                                        n_points=settings.section_points, dt=settings.dt)
-        motion = _motion(spec, sec)
+    motion, sec = motion_at(params, spec, t_tr, settings.section_points, plane, settings.dt)
     one = reconcile(params.mu_s, lowest, lowest_eq, motion)
     figure(plotting.poincare_maps([sec], [f"y_b = {plane:.4g} m"], ncols=1), "poincare_section",
            f"Poincare section on y_b = {plane:.4g} m (both crossing directions), {len(sec.points)} points.",

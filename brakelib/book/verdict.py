@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Motion", "Verdict", "classify_motion", "reconcile", "oscillation_frequency"]
+__all__ = ["Motion", "Verdict", "classify_motion", "reconcile", "oscillation_frequency", "section_plane", "motion_at"]
 
 
 @dataclass(frozen=True)
@@ -160,3 +160,58 @@ def reconcile(mu_s: float, mu_crit: float | None, equation: str | None, motion: 
     else:
         agree = "the two agree"
     return Verdict(criteria=crit, motion=motion, consistent=consistent, text=f"{crit}; {sim}; {agree}.")
+
+
+def section_plane(params) -> float:
+    """The section plane y_b, m: the paper's (0.6 m fundamental, 0 real) for the paper's
+    brakes (:func:`brakelib.book.paper.is_paper_brake`), else the plane through the
+    brake's static equilibrium, as :mod:`brakelib.dynamics.maps` takes it: a kHz brake
+    whose motion is microns never reaches y_b = 0.6 m, and its section was empty."""
+    from brakelib.book import paper
+    from brakelib.model import equations, presets
+
+    for name in ("fundamental", "real"):
+        if paper.is_paper_brake(params, name):
+            return float(presets.preset_default(presets.preset(name), "plane_y_b"))
+    return float(equations.equilibrium(params).y[1])
+
+
+def motion_at(params, spec, t_transient: float, n_points: int = 256, plane: float | None = None, dt=None):
+    """The motion of a brake at its own mu_s, read from its spectrum and its section.
+
+    Parameters
+    ----------
+    params : Params
+        The brake.
+    spec : LyapunovSpectrum
+        Its full spectrum (:func:`brakelib.dynamics.lyapunov.lyapunov_spectrum`).
+    t_transient : float
+        Discarded before the section, s; a section that has "not settled" is measured
+        again after 4 x ``t_transient`` more, from where the first one ended.
+    n_points : int
+        Section points.
+    plane : float, optional
+        The plane y_b, m (default :func:`section_plane`).
+    dt : float, optional
+        A fixed RK4 step, s (default the adaptive integrator).
+
+    Returns
+    -------
+    tuple of (Motion, PoincareSection)
+        The motion (:func:`classify_motion`) and the section it was read from.
+    """
+    from brakelib.dynamics import poincare
+    from brakelib.dynamics.bifurcation import estimate_period
+
+    y_b = section_plane(params) if plane is None else float(plane)
+
+    def read(sec):
+        return classify_motion(spec, estimate_period(sec.points, sec.index), oscillation_frequency(sec.times))
+
+    sec = poincare.poincare_section(params, "y_b", y_b, direction=0, t_transient=t_transient, n_points=n_points, dt=dt)
+    motion = read(sec)
+    if motion.kind == "not settled":  # a transient: measured again over a four times longer one
+        sec = poincare.poincare_section(params, "y_b", y_b, direction=0, t_transient=4 * t_transient,
+                                        y0=sec.final_state, n_points=n_points, dt=dt)
+        motion = read(sec)
+    return motion, sec
