@@ -63,7 +63,8 @@ notebooks refresh-notebooks run test-notebooks: export MPLBACKEND := $(INLINE)
 JB_FLAGS ?= -W -n --keep-going
 # notebooks executed at once by `make book` and by nbval in `make test` (pytest-xdist,
 # one notebook per worker: --dist loadscope keeps a notebook's cells in order on one
-# kernel); each chapter's serial cells leave a core idle
+# kernel), the longest first (tools/booktoc.py --heaviest-first); each chapter's serial
+# cells leave a core idle
 JOBS ?= 2
 
 .PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report test test-unit \
@@ -180,7 +181,7 @@ test-unit: $(STAMP)
 	if [ $$rc -eq 5 ]; then echo "test-unit: no unit tests collected"; rc=0; fi; exit $$rc
 
 test-notebooks: $(STAMP)
-	@nbs=$$(ls book/*.ipynb 2>/dev/null || true); \
+	@nbs=$$($(PY) tools/booktoc.py --heaviest-first); \
 	if [ -z "$$nbs" ]; then echo "=== notebooks: none in book/, nbval step skipped"; exit 0; fi; \
 	echo "=== notebooks: pytest --nbval-lax --nbval-current-env -n $(JOBS) --dist loadscope" $$nbs; \
 	rc=0; BRAKELIB_FIG_DIR=$(BUILD)/nbval/figures $(PY) -m pytest --nbval-lax --nbval-current-env \

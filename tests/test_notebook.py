@@ -186,3 +186,26 @@ def test_jobs_must_be_a_positive_count(bad, capsys):
     with pytest.raises(SystemExit):
         run.parse(["--jobs", bad])
     assert "--jobs" in capsys.readouterr().err
+
+
+def test_heaviest_first_orders_by_recorded_durations(tmp_path):
+    import json
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
+    import booktoc
+
+    def nb(name, durations):
+        p = tmp_path / f"{name}.ipynb"
+        cells = [{"cell_type": "code", "metadata": {"papermill": {"duration": d}}} for d in durations]
+        p.write_text(json.dumps({"cells": cells}))
+        return p
+
+    a, b, c, d = nb("a", [1.0, 2.0]), nb("b", [10.0]), nb("c", []), nb("d", [0.5, None, 5.0])
+    assert booktoc.recorded_seconds(d) == pytest.approx(5.5)
+    assert booktoc.heaviest_first([a, b, c, d]) == [b, d, a, c]
+    # measured seconds win over the recorded ones; ties fall back to the reversed book order
+    assert booktoc.heaviest_first([a, b, c, d], {"c": 100.0}) == [c, b, d, a]
+    e = nb("e", [])
+    assert booktoc.heaviest_first([c, e]) == [e, c]

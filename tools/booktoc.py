@@ -9,11 +9,13 @@ book builds while chapters are still being written.
     python tools/booktoc.py --list               # resolved files, in order
     python tools/booktoc.py --notebooks          # only the .ipynb ones
     python tools/booktoc.py --write-present OUT  # filtered toc -> OUT
+    python tools/booktoc.py --heaviest-first     # notebooks, longest recorded run first
 """
 from __future__ import annotations
 
 import argparse
 import copy
+import json
 import sys
 from pathlib import Path
 
@@ -76,6 +78,24 @@ def notebooks(toc: dict | None = None, root: Path = ROOT) -> list[Path]:
     return [f for f in files(toc, root)[0] if f.suffix == ".ipynb"]
 
 
+def recorded_seconds(nb: Path) -> float:
+    """The seconds the committed notebook took when it was last executed (the sum of
+    papermill's per-cell durations in its metadata; 0 when it has none)."""
+    try:
+        cells = json.loads(nb.read_text(encoding="utf-8")).get("cells", [])
+    except (OSError, ValueError):
+        return 0.0
+    return float(sum((c.get("metadata", {}).get("papermill", {}).get("duration") or 0.0) for c in cells))
+
+
+def heaviest_first(nbs: list[Path], seconds: dict[str, float] | None = None) -> list[Path]:
+    """``nbs`` ordered longest first, so that N workers finish together (the longest
+    processing time rule): by ``seconds`` (stem -> s) where given, else by
+    :func:`recorded_seconds`; ties in reversed book order."""
+    seconds = seconds or {}
+    return sorted(nbs, key=lambda nb: (-seconds.get(nb.stem, recorded_seconds(nb)), -nbs.index(nb)))
+
+
 def present_toc(toc: dict, root: Path = ROOT) -> tuple[dict, list[str]]:
     """Copy of ``toc`` without entries whose file is missing."""
     toc = copy.deepcopy(toc)
@@ -114,6 +134,7 @@ def main(argv=None) -> int:
     g.add_argument("--list", action="store_true")
     g.add_argument("--notebooks", action="store_true")
     g.add_argument("--write-present", metavar="OUT")
+    g.add_argument("--heaviest-first", action="store_true")
     ap.add_argument("--toc", default=str(TOC))
     a = ap.parse_args(argv)
     toc = load_toc(Path(a.toc))
@@ -121,6 +142,8 @@ def main(argv=None) -> int:
         print("\n".join(str(f.relative_to(ROOT)) for f in files(toc)[0]))
     elif a.notebooks:
         print("\n".join(str(f.relative_to(ROOT)) for f in notebooks(toc)))
+    elif a.heaviest_first:
+        print("\n".join(str(f.relative_to(ROOT)) for f in heaviest_first(notebooks(toc))))
     else:
         filtered, dropped = present_toc(toc)
         for name in dropped:

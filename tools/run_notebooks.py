@@ -235,7 +235,7 @@ TIMES = ROOT / "_build" / "cache" / "notebook_seconds.json"
 def run_parallel(nbs, a, argv) -> int:
     """``--jobs N``: each notebook in its own ``run_notebooks.py --only NAME`` process,
     N at a time, the longest first (by the seconds recorded in the last parallel run,
-    else the book's order reversed: its later chapters are its heaviest), so that the
+    else by the committed notebook's recorded durations), so that the
     cores stay busy while one chapter runs serial cells. Stops starting new ones after
     a failure; the exit status is 1 if any failed."""
     import json
@@ -257,7 +257,7 @@ def run_parallel(nbs, a, argv) -> int:
         known = json.loads(TIMES.read_text())
     except (OSError, ValueError):
         known = {}
-    order = sorted(nbs, key=lambda nb: (-known.get(nb.stem, 0.0), -nbs.index(nb)))
+    order = booktoc.heaviest_first(nbs, known)
     failed: list[str] = []
     seconds: dict[str, float] = {}
 
