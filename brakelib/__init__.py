@@ -18,10 +18,12 @@ from __future__ import annotations
 
 import importlib
 
-from brakelib.model.params import Params
-from brakelib.model.presets import fundamental, preset, real
-
 __version__ = "0.2.0"
+
+#: The model's names at the top level, imported on first use (so that importing
+#: :mod:`brakelib.dynamics` loads no brake module).
+SHORT_NAMES = {"Params": "brakelib.model.params", "fundamental": "brakelib.model.presets",
+               "real": "brakelib.model.presets", "preset": "brakelib.model.presets"}
 
 #: Short module names a reader uses, and where each lives.
 SHORT_PATHS = {
@@ -30,7 +32,7 @@ SHORT_PATHS = {
     "limit_cycle": "brakelib.model.limit_cycle", "criteria": "brakelib.model.criteria",
     "integrate": "brakelib.dynamics.integrate", "lyapunov": "brakelib.dynamics.lyapunov",
     "poincare": "brakelib.dynamics.poincare", "bifurcation": "brakelib.dynamics.bifurcation",
-    "onset": "brakelib.dynamics.onset", "sweep": "brakelib.dynamics.sweep", "maps": "brakelib.dynamics.maps",
+    "onset": "brakelib.dynamics.onset", "sweep": "brakelib.dynamics.sweep", "maps": "brakelib.studies.maps",
     "systems": "brakelib.dynamics.systems", "suppression": "brakelib.design.suppression",
     "paper": "brakelib.book.paper", "report": "brakelib.book.report", "plotting": "brakelib.book.plotting",
     "notebook": "brakelib.book.notebook",
@@ -40,13 +42,17 @@ __all__ = ["Params", "fundamental", "real", "preset", "__version__", *SHORT_PATH
 
 
 def __getattr__(name: str):
-    """``brakelib.<concept>`` imports the module on first use (PEP 562)."""
+    """``brakelib.<concept>`` and ``brakelib.Params``/``fundamental``/``real``/``preset``
+    import their module on first use (PEP 562)."""
     if name in SHORT_PATHS:
-        module = importlib.import_module(SHORT_PATHS[name])
-        globals()[name] = module
-        return module
-    raise AttributeError(f"module 'brakelib' has no attribute {name!r}")
+        value = importlib.import_module(SHORT_PATHS[name])
+    elif name in SHORT_NAMES:
+        value = getattr(importlib.import_module(SHORT_NAMES[name]), name)
+    else:
+        raise AttributeError(f"module 'brakelib' has no attribute {name!r}")
+    globals()[name] = value
+    return value
 
 
 def __dir__():
-    return sorted(set(globals()) | set(SHORT_PATHS))
+    return sorted(set(globals()) | set(SHORT_PATHS) | set(SHORT_NAMES))

@@ -24,10 +24,32 @@ def test_estimate_period_synthetic():
 
 
 def test_param_setter():
+    from brakelib.model import equilibrium, families, pack
+
     base = presets.real()
-    assert param_setter("damping")(base, 0.5).c_a == pytest.approx(1800.0)
-    assert param_setter("mu_s")(base, 0.7).mu_s == 0.7
-    assert param_setter("p")(base, 40.0).k_H == pytest.approx(base.k_H * 2)
+    # by name, the brake's system at the value: its parameter vector and its own equilibrium
+    for name, v, expected in (("damping", 0.5, base.with_damping(0.5)), ("mu_s", 0.7, base.replace(mu_s=0.7)),
+                              ("p", 40.0, base.at_pressure(40.0)), ("theta_deg", 25.0, base.replace(theta_deg=25.0))):
+        s = param_setter(name)(base, v)
+        np.testing.assert_array_equal(s.p, pack(expected))
+        np.testing.assert_array_equal(s.equilibrium, equilibrium(expected).y)
+    assert families.set_parameter(base, "damping", 0.5).c_a == pytest.approx(1800.0)
+    assert families.set_parameter(base, "p", 40.0).k_H == pytest.approx(base.k_H * 2)
+    with pytest.raises(ValueError, match="param='k_z'"):
+        param_setter("k_z")(base, 1.0)
+
+
+def test_param_setter_of_a_system_without_names_takes_indices():
+    from brakelib.dynamics.system import System
+    from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs
+
+    lor = System(rhs=lorenz_rhs, jac=lorenz_jac, p=LORENZ_P.copy(), y0=np.ones(3), dt=0.01, label="Lorenz")
+    s = param_setter(1)(lor, 30.0)
+    assert s.p[1] == 30.0 and s.p[0] == lor.p[0] and lor.p[1] != 30.0
+    with pytest.raises(ValueError, match="no named parameters"):
+        param_setter("rho")(lor, 30.0)
+    with pytest.raises(ValueError, match="index 0..2"):
+        param_setter(7)(lor, 30.0)
 
 
 def test_real_brake_nominal_is_periodic():

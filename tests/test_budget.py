@@ -136,7 +136,7 @@ def test_escaping_real_brake_map_point_is_unbounded_not_a_stall():
     """The 24 x 24 real-brake map point that ran for over 4 min (issue 9): its
     velocities grow by ~1.5x per 0.01 s; it must come back as unbounded."""
     from brakelib import presets
-    from brakelib.dynamics.maps import map_point
+    from brakelib.studies.maps import map_point
 
     pt = map_point(presets.real().with_damping(0.1), 0.05, 0.3, None, 64, None, p=27.861267060200955,
                    mu_s=0.4347826086956522)

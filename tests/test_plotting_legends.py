@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 import brakelib  # noqa: E402
 from brakelib.book import plotting  # noqa: E402
-from brakelib.dynamics import maps  # noqa: E402
+from brakelib.studies import maps  # noqa: E402
 from brakelib.model import stability  # noqa: E402
 
 SOURCE = Path(plotting.__file__)

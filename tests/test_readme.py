@@ -283,7 +283,7 @@ def exercise(block: Block, command: str, shown: str | None) -> None:
                 path = block.path / words[words.index(opt) + 1]
                 assert path.is_file() and path.stat().st_size > 0, (opt, path)
         if "--store" in words:
-            from brakelib.dynamics.maps import LyapunovMap
+            from brakelib.studies.maps import LyapunovMap
 
             counts = LyapunovMap.from_store(block.path / words[words.index("--store") + 1]).counts
             assert counts["missing"] == 0 and counts["failed"] == 0, counts

@@ -165,7 +165,7 @@ def reconcile(mu_s: float, mu_crit: float | None, equation: str | None, motion: 
 def section_plane(params) -> float:
     """The section plane y_b, m: the paper's (0.6 m fundamental, 0 real) for the paper's
     brakes (:func:`brakelib.book.paper.is_paper_brake`), else the plane through the
-    brake's static equilibrium, as :mod:`brakelib.dynamics.maps` takes it: a kHz brake
+    brake's static equilibrium, as :mod:`brakelib.studies.maps` takes it: a kHz brake
     whose motion is microns never reaches y_b = 0.6 m, and its section was empty."""
     from brakelib.book import paper
     from brakelib.model import equations, presets

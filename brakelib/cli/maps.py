@@ -87,7 +87,7 @@ def _plot(m, indicator: str, path: str, title: str) -> None:
 
 
 def _map(args) -> None:
-    from brakelib.dynamics import maps
+    from brakelib.studies import maps
     from brakelib.dynamics.store import StoreExists, StoreMismatch
 
     base = params_from_args(args)

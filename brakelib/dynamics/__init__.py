@@ -1,5 +1,7 @@
 """Tools for any compiled autonomous system ``rhs(y, p, out)`` / ``jac(y, p, J)``
-(:mod:`~brakelib.dynamics.system`), independent of the brake model:
+(:mod:`~brakelib.dynamics.system`), independent of the brake model (importing any of
+them loads no module of :mod:`brakelib.model`, :mod:`brakelib.studies`,
+:mod:`brakelib.design`, :mod:`brakelib.book` or :mod:`brakelib.cli`: tests/test_layering.py):
 
 - :mod:`~brakelib.dynamics.integrate`: the one integrator core (RK4, DOPRI5, tangents);
 - :mod:`~brakelib.dynamics.kernels`: the registry of disk-cached specialised kernels;
@@ -10,6 +12,5 @@
 - :mod:`~brakelib.dynamics.onset`: chaos onsets by bisection;
 - :mod:`~brakelib.dynamics.sweep`: parameter sweeps, serial, process pool or Dask;
 - :mod:`~brakelib.dynamics.store`: a sweep streamed to a labelled, resumable Zarr store;
-- :mod:`~brakelib.dynamics.maps`: lambda_1 and period maps over two parameters;
 - :mod:`~brakelib.dynamics.systems`: reference systems with exact answers (Lorenz, linear).
 """

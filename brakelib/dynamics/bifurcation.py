@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Callable
 
 import numpy as np
@@ -26,21 +27,33 @@ from brakelib.dynamics.system import Periods, as_system
 __all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
            "param_setter", "SWEEP_PARAMS"]
 
-#: Named sweep parameters: name -> how a value changes the base Params.
+#: Named sweep parameters of the brake (:mod:`brakelib.model.families`); any system's
+#: own names (:meth:`~brakelib.dynamics.system.System.vary`) or indices work the same way.
 SWEEP_PARAMS = ("mu_s", "damping", "theta", "theta_deg", "p", "any Params field")
 
 
+def _member(name, base, value):
+    return as_system(base).vary(name).system_at(float(value))
+
+
 def param_setter(name_or_callable) -> Callable:
-    """(base, value) -> Params. Names: "damping" (scale both dampings, keeps c_b/c_a),
-    "p" (brake pressure through eq. 29), any Params field or theta_deg; or a callable."""
+    """(base, value) -> the system at ``value``.
+
+    Parameters
+    ----------
+    name_or_callable : str, int or callable
+        A parameter the base's system names (:meth:`~brakelib.dynamics.system.System.vary`;
+        for the brake "damping", "p", "theta_deg" or any Params field), an index into its
+        parameter vector, or a callable (base, value) -> system, returned as is.
+
+    Returns
+    -------
+    callable
+        (base, value) -> :class:`~brakelib.dynamics.system.System` (or what the callable returns).
+    """
     if callable(name_or_callable):
         return name_or_callable
-    name = str(name_or_callable)
-    if name == "damping":
-        return lambda base, v: base.with_damping(v)
-    if name == "p":
-        return lambda base, v: base.at_pressure(v)
-    return lambda base, v: base.replace(**{name: v})
+    return partial(_member, name_or_callable)
 
 
 def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, tol: float = 1e-3) -> int:

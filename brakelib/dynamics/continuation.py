@@ -30,10 +30,9 @@ radius. At a period doubling the branch switches onto the doubled orbit along th
 critical eigenvector; :func:`period_doubling_cascade` repeats this and gives the
 Feigenbaum ratios delta_k = (p_k - p_(k-1)) / (p_(k+1) - p_k) (-> 4.6692...).
 
-The parameter is any :class:`brakelib.Params` field, ``"damping"`` (both modal
-dampings scaled, :meth:`Params.with_damping`), ``"p"`` (brake pressure,
-:meth:`Params.at_pressure`, eq. 29), or an index into a :class:`System`'s parameter
-vector.
+The parameter is a name the system defines (:meth:`System.vary`; for the brake,
+:mod:`brakelib.model.families`: any Params field, ``"damping"``, ``"p"``,
+``"theta_deg"``), or an index into a :class:`System`'s parameter vector.
 """
 from __future__ import annotations
 
@@ -43,6 +42,7 @@ from typing import Callable
 
 import numpy as np
 
+from brakelib.dynamics.bifurcation import param_setter
 from brakelib.dynamics.orbits import OrbitSettings, PeriodicOrbit, _Shooting, orbit_from_simulation, \
     periodic_orbit, resection
 from brakelib.dynamics.system import System, as_system
@@ -59,54 +59,43 @@ FEIGENBAUM_DELTA = 4.669201609102990
 @dataclass(frozen=True)
 class Family:
     """A one-parameter family of systems: ``system`` (rhs/jac and defaults, at the
-    base value), ``p_at(value)`` the parameter vector at ``value``, ``name``."""
+    base value), ``p_at(value)`` the parameter vector at ``value``, ``name``,
+    ``base_value``, and ``member(value)`` the whole system there (its own equilibrium
+    and defaults, :class:`~brakelib.dynamics.system.ParameterFamily`)."""
 
     system: System
     p_at: Callable[[float], np.ndarray]
     name: str
     base_value: float
+    member: Callable[[float], System] | None = None
 
     def at(self, value: float) -> System:
-        """The family member at ``value`` (same rhs/jac, new parameter vector)."""
+        """The family member at ``value`` (same rhs/jac and defaults, new parameter vector)."""
         from dataclasses import replace
 
         return replace(self.system, p=self.p_at(value), label=f"{self.system.label}, {self.name}={value:.8g}")
 
+    def whole(self, value: float) -> System:
+        """The member at ``value`` with its own defaults (equilibrium, step, time scale)
+        where the model provides them (``member``), else :meth:`at`."""
+        return self.at(value) if self.member is None else self.member(float(value))
+
 
 def family(base, param) -> Family:
-    """The family of ``base`` over ``param``.
+    """The family of ``base`` (a :class:`System` or a model with ``as_system()``, e.g.
+    :class:`brakelib.Params`) over ``param``: an index into the system's parameter
+    vector, or a name the system defines (:meth:`System.vary`; the brake's: any
+    Params field, ``"theta_deg"``, ``"damping"`` (scale of both dampings, base value 1)
+    or ``"p"`` (psi)).
 
-    ``base`` a :class:`brakelib.Params` and ``param`` a field name, ``"theta_deg"``,
-    ``"damping"`` (scale of both dampings, base value 1) or ``"p"`` (psi); or ``base``
-    a :class:`System` and ``param`` an index into its parameter vector.
+    Raises
+    ------
+    ValueError
+        For an index out of range or a name the system does not define.
     """
-    if isinstance(base, System) or not hasattr(base, "replace"):
-        sys_ = as_system(base)
-        if isinstance(param, bool) or not isinstance(param, (int, np.integer)) or not 0 <= param < sys_.p.size:
-            raise ValueError(f"param={param!r}: for a System it must be an index 0..{sys_.p.size - 1}")
-        i = int(param)
-
-        def p_at(v, _p=sys_.p.copy(), _i=i):
-            q = _p.copy()
-            q[_i] = v
-            return q
-
-        return Family(system=sys_, p_at=p_at, name=f"p[{i}]", base_value=float(sys_.p[i]))
-    from brakelib.dynamics.bifurcation import param_setter
-    from brakelib.model.params import FIELDS
-
-    name = str(param)
-    if name not in FIELDS and name not in ("damping", "theta_deg", "theta_A_deg"):
-        raise ValueError(f"param={name!r}: must be a Params field, theta_deg, theta_A_deg, damping or p")
-    setter = param_setter(name)
-    base_value = {"damping": 1.0, "theta_deg": getattr(base, "theta_deg", None),
-                  "theta_A_deg": getattr(base, "theta_A_deg", None)}.get(name, None)
-    if base_value is None:
-        base_value = float(getattr(base, name))
-    from brakelib.model.equations import pack
-
-    return Family(system=base.as_system(), p_at=lambda v: pack(setter(base, float(v))), name=name,
-                  base_value=float(base_value))
+    sys_ = as_system(base)
+    pf = sys_.vary(param)
+    return Family(system=sys_, p_at=pf.p_at, name=pf.name, base_value=float(pf.base_value), member=pf.system_at)
 
 
 # ---------------------------------------------------------------------------- records
@@ -523,14 +512,9 @@ def continue_equilibria(base, param, lam_range, *, x0=None, settings: Continuati
     A, B = (float(v) for v in lam_range)
     if not (math.isfinite(A) and math.isfinite(B)) or A == B:
         raise ValueError(f"range={lam_range!r}: two different finite values")
-    sys_a = fam.at(A)
+    sys_a = fam.whole(A)
     x = np.array(x0 if x0 is not None else (sys_a.equilibrium if sys_a.equilibrium is not None else sys_a.y0),
                  dtype=float)
-    if x0 is None and hasattr(base, "replace"):
-        from brakelib.dynamics.bifurcation import param_setter
-        from brakelib.model.equations import equilibrium
-
-        x = equilibrium(param_setter(param)(base, A)).y.copy()
     pb = _EquilibriumProblem(fam)
     pb.fl = st.fd_step
     scale = max(float(np.max(np.abs(x))), 1e-300) if np.any(x) else 1.0
@@ -808,8 +792,6 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
     ``locate_tol`` by :func:`analyse` (``start``, ``at``, ``approach_from`` choose the
     cycle whose first doubling is followed: the Hopf cycle, or a simulated one). NaN
     where there is none in the range or the branch is lost."""
-    from brakelib.dynamics.bifurcation import param_setter
-
     if kind not in ("HB", "PD", "NS", "LPC"):
         raise ValueError(f"kind={kind!r}: must be 'HB', 'PD', 'NS' or 'LPC'")
     setter = param_setter(outer)
@@ -900,9 +882,7 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     else:
         v = lo if at is None else float(at)
         say(f"simulating at {param} = {v:.8g}")
-        from brakelib.dynamics.bifurcation import param_setter
-
-        sys_v = fam.at(v) if not hasattr(base, "replace") else param_setter(param)(base, v).as_system()
+        sys_v = fam.whole(v)
         k, _ = sys_v.plane_index(plane)
         pv = float(sys_v.equilibrium[k]) if sys_v.equilibrium is not None else None
         if approach_from is not None:
@@ -910,8 +890,7 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
 
             for a in np.linspace(float(approach_from), v, int(approach_steps) + 1)[:-1]:
                 say(f"  approaching: {param} = {a:.6g}")
-                sys_a = fam.at(float(a)) if not hasattr(base, "replace") else \
-                    param_setter(param)(base, float(a)).as_system()
+                sys_a = fam.whole(float(a))
                 y0 = poincare_section(sys_a, k, pv, 1, t_transient=100.0 * sys_a.time_scale, n_points=1,
                                       y0=y0).final_state
         o = orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)

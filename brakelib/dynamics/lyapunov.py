@@ -99,7 +99,7 @@ SUM_RULE_TOL = 0.01
 #: 3x more steps at 1e-7. Every spectrum can check itself (``check=True``).
 RTOL = 1e-7
 #: Default tolerance of lambda_1 *indicator* maps and batches (:func:`lyapunov_batch`,
-#: :mod:`brakelib.dynamics.maps`): a map point is a sign, read on a grid of
+#: :mod:`brakelib.studies.maps`): a map point is a sign, read on a grid of
 #: thousands, at a third of the cost of :data:`RTOL`; verdicts on single points are
 #: re-measured at :data:`RTOL` (the real-brake chapter's neighbourhood sub-grid).
 INDICATOR_RTOL = 3e-5

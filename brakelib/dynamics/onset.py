@@ -49,7 +49,7 @@ class Onset:
                 "chaotic": self.chaotic.tolist()}
 
 
-def chaos_onset(base, param="mu_s", lo: float = 0.6, hi: float = 0.9, *, chaos_above: bool = True,
+def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
                 n_coarse: int = 7, tol: float = 0.005, t_transient=Periods(200), t_total=Periods(700),
                 dt=None, lyap_kwargs=None, evaluate=None, method=None, rtol=None, atol=None,
                 progress: bool = False) -> Onset:

@@ -13,12 +13,12 @@ dynamics toolkit (ChaosTools.jl's ``DynamicalSystem`` plays the same part).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
-__all__ = ["System", "as_system", "Periods"]
+__all__ = ["System", "as_system", "Periods", "ParameterFamily"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,30 @@ class Periods:
 
 
 @dataclass(frozen=True)
+class ParameterFamily:
+    """A one-parameter family of systems through one named parameter (what
+    continuation, bifurcation diagrams, onsets and sweeps vary).
+
+    Attributes
+    ----------
+    name : str
+        The parameter's name (e.g. "mu_s", "damping", "p[2]").
+    base_value : float
+        Its value in the system the family was taken from.
+    p_at : callable
+        value -> the parameter vector at that value (cheap: called inside Newton loops).
+    system_at : callable
+        value -> the whole :class:`System` at that value, with its own defaults (start
+        state, step, time scale, equilibrium where the model knows it).
+    """
+
+    name: str
+    base_value: float
+    p_at: Callable[[float], np.ndarray]
+    system_at: Callable[[float], "System"]
+
+
+@dataclass(frozen=True)
 class System:
     """A compiled system and its defaults.
 
@@ -60,7 +84,9 @@ class System:
     fastest decay rate (1/time unit) if known, else 0: a fixed RK4 step above its
     stability limit warns (:func:`brakelib.dynamics.budget.stability_warning`);
     ``scale``: a typical magnitude of the state if known (finite-difference steps are
-    set from it), else None.
+    set from it), else None; ``family``: name -> :class:`ParameterFamily` for the
+    model's named parameters (the brake's: any Params field, "damping", "p",
+    "theta_deg"), else None: then :meth:`vary` takes indices into ``p`` only.
     """
 
     rhs: Any
@@ -78,6 +104,7 @@ class System:
     atol: float = 1e-9
     stiff_rate: float = 0.0
     scale: float | None = None
+    family: Callable[[str], ParameterFamily] | None = field(default=None, compare=False, repr=False)
 
     @property
     def n(self) -> int:
@@ -104,6 +131,33 @@ class System:
 
             budget.stability_warning(dt, self.stiff_rate, stacklevel=stacklevel,
                                      what=f"the fastest decay of {self.label}")
+
+    def vary(self, param) -> ParameterFamily:
+        """The family of this system through ``param``: an index into ``p`` (any
+        system), or a name the model defines (:attr:`family`).
+
+        Raises
+        ------
+        ValueError
+            For an index out of range, or a name this system does not define.
+        """
+        if isinstance(param, (int, np.integer)) and not isinstance(param, bool):
+            i = int(param)
+            if not 0 <= i < self.p.size:
+                raise ValueError(f"param={param!r}: must be an index 0..{self.p.size - 1} into {self.label}'s p")
+            base = np.array(self.p, dtype=float)
+
+            def p_at(v, _i=i):
+                q = base.copy()
+                q[_i] = v
+                return q
+
+            return ParameterFamily(f"p[{i}]", float(base[i]), p_at,
+                                   lambda v: replace(self, p=p_at(v), label=f"{self.label}, p[{i}]={v:.8g}"))
+        if self.family is None:
+            raise ValueError(f"param={param!r}: {self.label} has no named parameters; give an index "
+                             f"0..{self.p.size - 1} into its parameter vector")
+        return self.family(str(param))
 
     def plane_index(self, plane) -> tuple[int, str]:
         """Map a coordinate name or an index to (index, name), with a clear error."""

@@ -20,11 +20,13 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from numba import njit
 
 from brakelib.dynamics import integrate as _int
+from brakelib.model.families import brake_family
 from brakelib.model.friction import dmu_kernel, mu_kernel
 from brakelib.model.presets import Params, preset_default
 
@@ -418,4 +420,4 @@ def brake_system(params: Params):
                   stiff_rate=stick_rate(params), limit=blowup_limit(params), scale=state_scale(params),
                   state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
-                  label=f"{params.name}, mu_s={params.mu_s}")
+                  label=f"{params.name}, mu_s={params.mu_s}", family=partial(brake_family, params))

@@ -1,7 +1,10 @@
-"""Statistical studies of one brake under part-to-part scatter and over an operating
-matrix (issue 19): how often it squeals, which parameters matter, and how much a
-design change must be to keep squeal rare.
+"""Studies of the brake built from the model and the generic dynamics: maps over two
+brake parameters, and statistical studies of one brake under part-to-part scatter and
+over an operating matrix: how often it squeals, which parameters matter, and how much
+a design change must be to keep squeal rare.
 
+- :mod:`~brakelib.studies.maps`: lambda_1 and period maps over two brake parameters,
+  and the simulated chaos onsets read off them (Figure 11);
 - :mod:`~brakelib.studies.scatter`: the scatter description (TOML), validation and
   sampling (scrambled Sobol QMC or Monte Carlo, Gaussian copula for correlations);
 - :mod:`~brakelib.studies.occurrence`: occurrence estimates with Wilson intervals and

@@ -1,0 +1,52 @@
+"""The layers of brakelib: the generic dynamics toolkit knows nothing of the brake."""
+import pkgutil
+import subprocess
+import sys
+
+import pytest
+
+import brakelib.dynamics
+
+DYNAMICS = sorted(f"brakelib.dynamics.{m.name}" for m in pkgutil.iter_modules(brakelib.dynamics.__path__))
+ABOVE = ("brakelib.model", "brakelib.studies", "brakelib.design", "brakelib.book", "brakelib.cli")
+
+
+def test_the_dynamics_modules_are_found():
+    assert {"brakelib.dynamics.integrate", "brakelib.dynamics.lyapunov", "brakelib.dynamics.continuation"} <= \
+        set(DYNAMICS)
+
+
+@pytest.mark.parametrize("module", DYNAMICS)
+def test_importing_a_dynamics_module_loads_no_brake_module(module):
+    code = (f"import sys, {module}\n"
+            f"print('\\n'.join(m for m in sys.modules if m.startswith({ABOVE!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    loaded = [m for m in out.stdout.split() if m]
+    assert not loaded, f"{module} loads {loaded}"
+
+
+def test_the_check_can_fail():
+    # the same probe on a module that does import the model reports it
+    code = ("import sys, brakelib.studies.maps\n"
+            f"print('\\n'.join(m for m in sys.modules if m.startswith({ABOVE!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert "brakelib.model.presets" in out.stdout.split()
+
+
+def test_the_readme_layout_names_every_module():
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "README.md").read_text()
+    block = text.split("## Layout", 1)[1].split("```")[1]
+    # each package's paragraph runs from its "brakelib/<pkg>/" to the next top-level entry
+    parts = re.split(r"^(\S+/)\s", block, flags=re.M)
+    paragraphs = {parts[i].rstrip("/"): parts[i + 1] for i in range(1, len(parts) - 1, 2)}
+    for pkg in ("model", "dynamics", "design", "studies", "book", "cli"):
+        para = paragraphs[f"brakelib/{pkg}"]
+        words = set(re.findall(r"[A-Za-z_0-9]+", para))
+        modules = {m.stem for m in (root / "brakelib" / pkg).glob("*.py") if not m.stem.startswith("__")}
+        missing = sorted(modules - words)
+        assert not missing, f"README layout: brakelib/{pkg}/ does not name {missing}"
