@@ -8,6 +8,7 @@ chapters:
   - file: book/criteria
   - file: book/fundamental
   - file: book/real_brake
+  - file: book/contact
   - file: book/bifurcation_analysis
   - file: book/suppression
   - file: book/report

@@ -901,3 +901,28 @@ def squeal_player(sound, name: str, title: str, source: str = "") -> None:
     savefig(fig, name, source=source,
             caption=(f"Spectrogram of the sound above ({sound.transpose_text}): look for a few sharp lines, a "
                      "periodic squeal, or a broad smear between them, chaos."))
+
+
+def contact_comparison(cases, title: str = ""):
+    """lambda_1 (+- 2 standard errors) of the bilateral and the unilateral contact at
+    each damping scale (:func:`brakelib.studies.contact.compare_contacts`), each point
+    labelled with the motion read there."""
+    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    for k, (attr, name, marker) in enumerate((("bilateral", "bilateral contact (the paper's)", "o"),
+                                               ("unilateral", "unilateral contact (can open)", "s"))):
+        x = np.array([c.damping for c in cases]) * (1.0 + 0.04 * (2 * k - 1))
+        runs = [getattr(c, attr) for c in cases]
+        lam = np.array([r.spectrum.exponents[0] for r in runs])
+        err = np.array([r.spectrum.stderr[0] for r in runs])
+        ax.errorbar(x, lam, yerr=2 * err, fmt=marker, ms=6, capsize=3, color=f"C{k}", label=name)
+        for xi, li, r in zip(x, lam, runs):
+            ax.annotate(r.motion.kind, (xi, li), textcoords="offset points", xytext=(6, 6 - 14 * k), fontsize=9,
+                        color=f"C{k}")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("damping scale (x nominal, both modal dampings)")
+    ax.set_ylabel(r"$\lambda_1$ (1/s), $\pm 2$ standard errors")
+    ax.set_title(title)
+    legend(ax, "below", ncol=2)
+    fig.tight_layout()
+    return fig
