@@ -405,3 +405,38 @@ def test_squeal_players_play_what_they_say(page, server, rel):
         assert m, f"{rel}: caption without length, rate and dominant frequency: {p['caption'][:200]}"
         assert rate == int(m.group(2)) and x.size == pytest.approx(float(m.group(1)) * rate, abs=1)
         assert dominant_frequency(x.astype(float), rate) == pytest.approx(float(m.group(3)), rel=0.02)
+
+
+_PARAMS_JS = """(oid) => {
+  const dt = document.getElementById(oid);
+  if (!dt) return null;
+  const dd = dt.nextElementSibling;
+  const heads = Array.from(dd.querySelectorAll(':scope > dl.field-list > dt'));
+  const head = heads.find(h => h.textContent.trim().startsWith('Parameters'));
+  if (!head) return [];
+  const box = head.nextElementSibling.getBoundingClientRect();
+  if (box.width === 0 || box.height === 0) return [];
+  return Array.from(head.nextElementSibling.querySelectorAll('li > p > strong')).map(s => s.textContent.trim());
+}"""
+
+API_TABLES = {
+    "brakelib.dynamics.lyapunov.lyapunov_spectrum": ("system", "t_transient", "rtol", "check"),
+    "brakelib.dynamics.orbits.periodic_orbit": ("system", "guess", "plane", "crossings"),
+    "brakelib.dynamics.continuation.continue_equilibria": ("base", "param", "lam_range"),
+    "brakelib.studies.maps.lyapunov_map": ("base", "x_name", "rtol", "store"),
+    "brakelib.dynamics.sweep.sweep": ("func", "grid", "backend", "max_tries"),
+    "brakelib.model.params.Params": ("m_a", "k_H", "mu_s", "unilateral"),
+}
+
+
+@pytest.mark.parametrize("oid", list(API_TABLES))
+def test_api_page_shows_a_parameter_table(page, server, oid):
+    """The API reference, opened in Chromium, lists the entry point's parameters (its
+    numpydoc Parameters section rendered as a visible field list)."""
+    if not PAGES:
+        pytest.skip("_build/html not built")
+    page.goto(f"{server}/book/api.html", wait_until="load")
+    names = page.evaluate(_PARAMS_JS, oid)
+    assert names is not None, f"{oid} is not on the API page"
+    missing = [n for n in API_TABLES[oid] if n not in names]
+    assert not missing, f"{oid}: the parameter table lacks {missing} (shows {names})"

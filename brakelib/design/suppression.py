@@ -693,6 +693,7 @@ def table2_sensitivity(params: Params, target: float = 1.0, step: float = 0.1, *
     Returns
     -------
     Table2Sensitivity
+        The table and its four variants.
 
     Raises
     ------

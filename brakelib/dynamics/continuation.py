@@ -499,13 +499,41 @@ def _state_scale(x: np.ndarray, floor: float) -> np.ndarray:
     return np.maximum(s, floor)
 
 
-def continue_equilibria(base, param, lam_range, *, x0=None, settings: ContinuationSettings | None = None,
-                        direction: int = 1) -> Branch:
+def continue_equilibria(base, param, lam_range, *, x0=None, settings: ContinuationSettings | None = None) -> Branch:
     """Continue an equilibrium of ``base`` in ``param`` over ``lam_range`` = (A, B).
 
-    Starts at A from ``x0`` (default the system's known equilibrium) and goes
-    towards B. Returns a :class:`Branch` with its Hopf ("HB", with the first Lyapunov
-    coefficient) and fold ("LP") points located. Eigenvalues in 1/time unit.
+    Pseudo-arclength continuation from A towards B; Hopf ("HB", with the first
+    Lyapunov coefficient) and fold ("LP") points are located to ``settings.locate_tol``.
+
+    Parameters
+    ----------
+    base : System or Params
+        The system at its base parameters.
+    param : str or int
+        The continued parameter: a name the system defines (:meth:`System.vary`; the
+        brake's: any Params field, "damping", "p", "theta_deg") or an index into ``p``.
+    lam_range : (float, float)
+        (A, B), in the parameter's unit: start and end.
+    x0 : array_like, optional
+        The equilibrium at A (default: the system's known equilibrium there, else its
+        start state).
+    settings : ContinuationSettings, optional
+        Step control and location tolerances.
+
+    Returns
+    -------
+    Branch
+        The points (parameter value, state, stability) and the special points found.
+
+    Raises
+    ------
+    ValueError
+        For a range that is not two different finite values, or an unknown parameter.
+
+    See Also
+    --------
+    analyse : equilibria, cycles and their special points in one call.
+    continue_orbits : the periodic orbits born at a Hopf point.
     """
     st = settings or ContinuationSettings()
     fam = family(base, param)

@@ -386,15 +386,49 @@ def _segments(crossings: int, segments) -> int:
 
 def periodic_orbit(system, guess, plane, value: float | None = None, direction: int = 1, crossings: int = 1, *,
                    segments: int | None = None, settings: OrbitSettings | None = None, p=None) -> PeriodicOrbit:
-    """Converge a periodic orbit from ``guess`` by Newton's method on the section.
+    """Converge a periodic orbit from ``guess`` by Newton's method on a section.
 
-    ``guess``: one state near the orbit (its plane coordinate is replaced by
-    ``value``; the other shooting points are found by flowing it) or an (S, n) array
-    of shooting points. ``plane``: coordinate name or index; ``value``: plane value
-    (default: the guess's coordinate); ``direction`` +1/-1; ``crossings``: crossings
-    per period; ``segments``: shooting segments (default ``crossings``: multiple
-    shooting, one segment per crossing; 1: single shooting). Raises RuntimeError
-    when Newton does not converge (the message gives the residual history).
+    Parameters
+    ----------
+    system : System or Params
+        The system (any object with ``as_system()``, e.g. :class:`brakelib.Params`).
+    guess : array_like
+        One state near the orbit, shape (n,) (its plane coordinate is replaced by
+        ``value``; the other shooting points are found by flowing it), or an (S, n)
+        array of shooting points.
+    plane : str or int
+        The section's coordinate, by name (the brake: "y_a", "y_b", "v_a", "v_b") or index.
+    value : float, optional
+        The plane value, in the coordinate's unit (default: the guess's coordinate).
+    direction : {1, -1}
+        Crossing direction: increasing (+1) or decreasing (-1).
+    crossings : int
+        Crossings of the plane per period, >= 1.
+    segments : int, optional
+        Shooting segments, a divisor of ``crossings`` (default ``crossings``: multiple
+        shooting, one segment per crossing; 1: single shooting).
+    settings : OrbitSettings, optional
+        Newton and integration tolerances (default :class:`OrbitSettings`).
+    p : array_like, optional
+        A parameter vector replacing the system's.
+
+    Returns
+    -------
+    PeriodicOrbit
+        The orbit's shooting points, period (time unit of the system), Floquet
+        multipliers and Newton history.
+
+    Raises
+    ------
+    ValueError
+        For a bad plane, direction, crossings, segments or guess.
+    RuntimeError
+        When Newton does not converge (the message gives the residual history).
+
+    See Also
+    --------
+    orbit_from_simulation : the guess from a simulated trajectory.
+    brakelib.dynamics.continuation.continue_orbits : the orbit followed in a parameter.
     """
     sys_ = as_system(system)
     st = settings or OrbitSettings()

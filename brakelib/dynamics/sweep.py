@@ -146,17 +146,53 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
           on_outcome: Callable[[Outcome], None] | None = None, max_tries: int = 3) -> SweepResult:
     """Evaluate ``func`` at every grid point (or at the indices ``only``).
 
-    backend "local": a pool of ``n_workers`` worker processes (default
-    os.cpu_count()), or serial in this process when n_workers == 1; ``start_method``
-    "fork" (default on Linux) or "spawn"/"forkserver". A worker that dies is replaced
-    and its point rerun. backend "dask": ``client`` is a ``distributed.Client`` or a
-    scheduler address; if None a temporary ``LocalCluster`` of ``n_workers``
-    processes is started and closed; Dask reschedules the points of a lost worker.
-    ``progress`` shows a tqdm bar. ``on_outcome(outcome)`` is called in this process
-    as each point finishes (in completion order). ``max_tries`` (>= 1): how many
-    times a point may lose its worker before it is recorded as failed (local pool;
-    on Dask, the scheduler's ``allowed-failures``). Results keep the grid order; a
-    point that raises is recorded as failed with its one-line message.
+    Results keep the grid order; a point that raises is recorded as failed with its
+    one-line message, not fatal.
+
+    Parameters
+    ----------
+    func : callable
+        Called as ``func(**point)`` for a named grid (picklable: a module-level
+        function or a ``functools.partial`` of one), else ``func(item)``.
+    grid : mapping or sequence
+        name -> values (the product grid, first name slowest), or a sequence of items.
+    backend : {"local", "dask"}
+        "local": a pool of ``n_workers`` worker processes, or serial in this process
+        when n_workers == 1; a worker that dies is replaced and its point rerun.
+        "dask": on ``client``; Dask reschedules the points of a lost worker.
+    client : distributed.Client or str, optional
+        The Dask client or scheduler address (default: a temporary ``LocalCluster`` of
+        ``n_workers`` processes, started and closed).
+    n_workers : int, optional
+        Worker processes, >= 1 (default ``os.cpu_count()``).
+    progress : bool
+        Show a tqdm bar.
+    start_method : {"fork", "spawn", "forkserver"}, optional
+        How local workers start (default "fork" on Linux).
+    only : iterable of int, optional
+        Evaluate only these grid indices (the others stay "missing").
+    on_outcome : callable, optional
+        Called in this process with each :class:`Outcome` as its point finishes (in
+        completion order).
+    max_tries : int
+        How many times a point may lose its worker before it is recorded as failed
+        (local pool; on Dask, the scheduler's ``allowed-failures``), >= 1.
+
+    Returns
+    -------
+    SweepResult
+        Results, statuses ("ok", "failed", "unbounded", "missing") and messages, in
+        grid order, with the axes and the wall time.
+
+    Raises
+    ------
+    ValueError
+        For an unknown backend, n_workers or max_tries < 1, or an index of ``only``
+        outside the grid.
+
+    See Also
+    --------
+    brakelib.dynamics.store.sweep_to_store : the same, streamed to a resumable Zarr store.
     """
     t0 = time.perf_counter()
     items, axes = expand_grid(grid)

@@ -136,6 +136,16 @@ class System:
         """The family of this system through ``param``: an index into ``p`` (any
         system), or a name the model defines (:attr:`family`).
 
+        Parameters
+        ----------
+        param : int or str
+            An index into :attr:`p`, or a parameter name of the model.
+
+        Returns
+        -------
+        ParameterFamily
+            Its base value, the parameter vector and the whole system at any value.
+
         Raises
         ------
         ValueError

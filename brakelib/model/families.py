@@ -49,6 +49,7 @@ def set_parameter(params: Params, name: str, value: float) -> Params:
     Returns
     -------
     Params
+        A validated copy with the parameter changed.
 
     Raises
     ------
@@ -75,6 +76,13 @@ def _system_at(params: Params, name: str, value: float):
 
 def brake_family(params: Params, name: str) -> ParameterFamily:
     """The family of brakes through ``name`` (module docstring) from ``params``.
+
+    Parameters
+    ----------
+    params : Params
+        The brake at the family's base value.
+    name : str
+        A Params field, "p", "damping", "theta_deg" or "theta_A_deg".
 
     Returns
     -------

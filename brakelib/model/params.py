@@ -117,6 +117,24 @@ class Params:
     ``unilateral`` is a model option, not a paper symbol: when true the contact
     force N + F_N cannot become tensile (the pad separates). The paper's model is
     bilateral (default false).
+
+    Parameters
+    ----------
+{fields}
+    unilateral : bool
+        The contact force clamped at zero (the pad separates) instead of the paper's
+        bilateral contact. Default False.
+    name : str
+        A label for messages and reports (not compared). Default "custom".
+
+    Raises
+    ------
+    ValueError
+        For a value outside its field's allowed range, naming the field.
+
+    See Also
+    --------
+    brakelib.model.presets.fundamental, brakelib.model.presets.real : the paper's two brakes.
     """
 
     m_a: float
@@ -243,3 +261,15 @@ class Params:
             {"name": k, "symbol": f.symbol, "unit": f.unit, "value": getattr(self, k), "description": f.description}
             for k, f in FIELDS.items()
         ]
+
+
+def _fields_doc() -> str:
+    """The Parameters entries of :class:`Params`, one per row of :data:`FIELDS`, so
+    that the API reference and the validator share one definition."""
+    unit = {"1": "dimensionless", "rad": "rad"}
+    return "\n".join(f"    {f.name} : float\n        {f.description[0].upper() + f.description[1:]} (Table 1: {f.symbol}), "
+                     f"{unit.get(f.unit, f.unit)}; {f.allowed}." for f in FIELDS.values())
+
+
+if Params.__doc__:  # None under python -OO
+    Params.__doc__ = Params.__doc__.replace("{fields}", _fields_doc())

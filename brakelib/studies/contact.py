@@ -83,6 +83,8 @@ def contact_loads(params: Params, t_transient=Periods(300), t_record=Periods(300
     Returns
     -------
     ContactLoads
+        The bilateral model's smallest force and tensile share, the unilateral one's
+        separated share.
     """
     sys_ = params.as_system()
     t0 = sys_.seconds(t_transient, "t_transient")
@@ -239,6 +241,7 @@ def unilateral_neighbourhood(params: Params, scale: float = 0.1, rel: float = 0.
     Returns
     -------
     Neighbourhood
+        The grid and the spectrum at each of its points.
     """
     if not (math.isfinite(scale) and scale > 0):
         raise ValueError(f"scale={scale!r}: must be a finite number > 0")

@@ -209,19 +209,51 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
                  client=None,
                  n_workers: int | None = None, progress: bool = False, store=None, resume: bool = False,
                  on_outcome=None) -> LyapunovMap:
-    """lambda_1 over the grid x by y (any :meth:`Params.replace` names, e.g.
-    ``theta_deg`` and ``mu_s``), with the Poincare period of each point, through
-    :func:`brakelib.sweep.sweep` (see :func:`map_point`). ``dt`` (s) fixes the step
-    for every point and makes the spectrum RK4's full one (default: the adaptive
-    engine, lambda_1 alone); ``rtol`` the adaptive engine's relative tolerance for
-    the section and the spectrum (default: each tool's own). A point that raises is
-    recorded as failed (see ``status``), not fatal.
+    """lambda_1 over the grid x by y, with the Poincare period of each point
+    (:func:`map_point`), through :func:`brakelib.dynamics.sweep.sweep`.
 
-    ``store`` (a ``.zarr`` path): stream each point to that store as it finishes
-    (:mod:`brakelib.dynamics.store`) and return the map read back from it;
-    ``resume=True`` continues an existing store of the same map, computing only its
-    missing or failed points (a store of another map is refused). ``on_outcome``
-    receives each :class:`~brakelib.sweep.Outcome` as it finishes.
+    A point that raises is recorded as failed (see ``status``), not fatal.
+
+    Parameters
+    ----------
+    base : Params
+        The brake at the map's other parameters.
+    x_name, y_name : str
+        The columns' and the rows' parameter: any :meth:`Params.replace` name, e.g.
+        "theta_deg" and "mu_s".
+    x, y : array_like
+        Their values, in the parameters' units.
+    t_transient, t_total : float
+        Discarded time before the section and time averaged for lambda_1, s.
+    dt : float, optional
+        A fixed RK4 step for every point, s, which also makes the spectrum RK4's full
+        one (default: the adaptive engine, lambda_1 alone).
+    n_points : int
+        Section crossings per point.
+    rtol : float, optional
+        The adaptive engine's relative tolerance for the section and the spectrum
+        (default: each tool's own; lambda_1 at :data:`~brakelib.dynamics.lyapunov.INDICATOR_RTOL`).
+    backend, client, n_workers, progress
+        As :func:`brakelib.dynamics.sweep.sweep`.
+    store : str or path, optional
+        A ``.zarr`` path: each point is streamed there as it finishes
+        (:mod:`brakelib.dynamics.store`) and the map is read back from it.
+    resume : bool
+        Continue an existing store of the same map, computing only its missing or
+        failed points (a store of another map is refused).
+    on_outcome : callable, optional
+        Receives each :class:`~brakelib.dynamics.sweep.Outcome` as it finishes.
+
+    Returns
+    -------
+    LyapunovMap
+        lambda_1 (1/s), its standard error, the chaos verdict, the period and the
+        status of every point, shape (len(y), len(x)); :meth:`LyapunovMap.onsets` reads
+        the onsets off it.
+
+    See Also
+    --------
+    prediction_errors : the criteria against the onsets of a map.
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
