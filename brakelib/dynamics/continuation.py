@@ -61,13 +61,13 @@ class Family:
     """A one-parameter family of systems: ``system`` (rhs/jac and defaults, at the
     base value), ``p_at(value)`` the parameter vector at ``value``, ``name``,
     ``base_value``, and ``member(value)`` the whole system there (its own equilibrium
-    and defaults, :class:`~brakelib.dynamics.system.ParameterFamily`)."""
+    and defaults, :attr:`~brakelib.dynamics.system.ParameterFamily.system_at`)."""
 
     system: System
     p_at: Callable[[float], np.ndarray]
     name: str
     base_value: float
-    member: Callable[[float], System] | None = None
+    member: Callable[[float], System]
 
     def at(self, value: float) -> System:
         """The family member at ``value`` (same rhs/jac and defaults, new parameter vector)."""
@@ -77,8 +77,8 @@ class Family:
 
     def whole(self, value: float) -> System:
         """The member at ``value`` with its own defaults (equilibrium, step, time scale)
-        where the model provides them (``member``), else :meth:`at`."""
-        return self.at(value) if self.member is None else self.member(float(value))
+        where the model knows them (``member``)."""
+        return self.member(float(value))
 
 
 def family(base, param) -> Family:
