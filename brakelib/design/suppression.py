@@ -649,28 +649,29 @@ class Table2Sensitivity:
     base: SuppressionTable
     tables: dict[str, SuppressionTable]
 
-    def spread(self, parameter: str, direction: str) -> tuple[float | None, float | None]:
-        """(smallest, largest) % change over the base table and its variants, for one
-        entry (``direction`` "decrease" or "increase"); (None, None) where no variant
-        has a possible change, and None bounds are never mixed with numbers: an entry
-        possible in some variants only gives the range of those."""
+    def entries(self, parameter: str, direction: str) -> list[float | None]:
+        """One entry's % change (None: not possible) in the base table and in each
+        variant, for ``direction`` "decrease" or "increase"."""
         if direction not in ("decrease", "increase"):
             raise ValueError(f"direction={direction!r}: must be 'decrease' or 'increase'")
-        vals = []
+        out = []
         for t in (self.base, *self.tables.values()):
             row = next((r for r in t.rows if r.parameter == parameter), None)
             if row is None:
                 raise ValueError(f"parameter={parameter!r}: not a row of this table")
-            v = row.decrease_pct if direction == "decrease" else row.increase_pct
-            if v is not None:
-                vals.append(v)
+            out.append(row.decrease_pct if direction == "decrease" else row.increase_pct)
+        return out
+
+    def spread(self, parameter: str, direction: str) -> tuple[float | None, float | None]:
+        """(smallest, largest) of :meth:`entries`; (None, None) where no variant has a
+        possible change, and None bounds are never mixed with numbers: an entry
+        possible in some variants only gives the range of those."""
+        vals = [v for v in self.entries(parameter, direction) if v is not None]
         return (min(vals), max(vals)) if vals else (None, None)
 
     def possible_everywhere(self, parameter: str, direction: str) -> bool:
         """Whether the entry is possible in the base table and in every variant."""
-        return all(
-            (r.decrease_pct if direction == "decrease" else r.increase_pct) is not None
-            for t in (self.base, *self.tables.values()) for r in t.rows if r.parameter == parameter)
+        return all(v is not None for v in self.entries(parameter, direction))
 
 
 def table2_sensitivity(params: Params, target: float = 1.0, step: float = 0.1, **table_kwargs) -> Table2Sensitivity:
