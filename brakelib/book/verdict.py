@@ -24,6 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from brakelib.book import paper
+from brakelib.dynamics import poincare
+from brakelib.dynamics.bifurcation import estimate_period
+from brakelib.model import equations, presets
+
 __all__ = ["Motion", "Verdict", "classify_motion", "reconcile", "oscillation_frequency", "section_plane", "motion_at"]
 
 
@@ -167,9 +172,6 @@ def section_plane(params) -> float:
     brakes (:func:`brakelib.book.paper.is_paper_brake`), else the plane through the
     brake's static equilibrium, as :mod:`brakelib.studies.maps` takes it: a kHz brake
     whose motion is microns never reaches y_b = 0.6 m, and its section was empty."""
-    from brakelib.book import paper
-    from brakelib.model import equations, presets
-
     for name in ("fundamental", "real"):
         if paper.is_paper_brake(params, name):
             return float(presets.preset_default(presets.preset(name), "plane_y_b"))
@@ -200,9 +202,6 @@ def motion_at(params, spec, t_transient: float, n_points: int = 256, plane: floa
     tuple of (Motion, PoincareSection)
         The motion (:func:`classify_motion`) and the section it was read from.
     """
-    from brakelib.dynamics import poincare
-    from brakelib.dynamics.bifurcation import estimate_period
-
     y_b = section_plane(params) if plane is None else float(plane)
 
     def read(sec):

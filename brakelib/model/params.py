@@ -266,9 +266,8 @@ class Params:
 def _fields_doc() -> str:
     """The Parameters entries of :class:`Params`, one per row of :data:`FIELDS`, so
     that the API reference and the validator share one definition."""
-    unit = {"1": "dimensionless", "rad": "rad"}
     return "\n".join(f"    {f.name} : float\n        {f.description[0].upper() + f.description[1:]} (Table 1: {f.symbol}), "
-                     f"{unit.get(f.unit, f.unit)}; {f.allowed}." for f in FIELDS.values())
+                     f"{'dimensionless' if f.unit == '1' else f.unit}; {f.allowed}." for f in FIELDS.values())
 
 
 if Params.__doc__:  # None under python -OO
