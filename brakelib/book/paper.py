@@ -83,6 +83,9 @@ PERIOD_MU_FUNDAMENTAL: dict[str, float] = {
 }
 #: The static friction of the growth time quoted in section 3.1 (Fig. 4a).
 GROWTH_MU_FUNDAMENTAL = 0.65
+#: The real brake's motion the paper reports at each damping scale (section 3.2, Figs. 8-10).
+MOTIONS_REAL: dict[float, str] = {1.0: "a limit cycle (periodic squeal)", 0.5: "complex periodic motion",
+                                  0.1: "chaos"}
 #: The damping scales at which the real brake's periods are read (section 3.2).
 PERIOD_SCALE_REAL: dict[str, float] = {"period_nominal_real": 1.0, "period_50_real": 0.5}
 
