@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from brakelib import presets
-from brakelib.dynamics.bifurcation import bifurcation_diagram, bifurcation_point, estimate_period, param_setter
+from brakelib.dynamics.bifurcation import (bifurcation_diagram, bifurcation_point, estimate_period, section_drift,
+                                          param_setter)
 from brakelib.dynamics.onset import chaos_onset
 
 
@@ -83,3 +84,36 @@ def test_onset_bisection_with_stub():
     assert r2.found and abs(r2.value - 0.3) <= 0.005
     r3 = chaos_onset(presets.fundamental(), "mu_s", 0.6, 0.9, evaluate=lambda v: (0.0, 0.0, False))
     assert not r3.found and r3.reason == "no chaos in range"
+
+
+@pytest.mark.parametrize("r", [0.995, -0.995, 0.9, -0.9999])
+def test_a_record_still_converging_onto_a_cycle_is_a_transient(r):
+    """Return-map multiplier r: the crossings approach the cycle as r^k and never repeat
+    to the clustering tolerance; they were read as aperiodic (r = +-0.995: the paper's
+    criterion for chaos) or as a spurious period 6 (r = -0.9999)."""
+    k = np.arange(128)
+    pts = np.c_[np.zeros(128), 1 + 0.3 * r**k, 2 - 0.1 * r**k]
+    assert estimate_period(pts, index=0, K=64) == -2
+    d = section_drift(pts, index=0)
+    assert d.period == 1 and d.approaching and abs(d.ratio - abs(r)) < 1e-6
+
+
+def test_section_drift_finds_the_cycle_approached_or_left_and_nothing_in_chaos():
+    k = np.arange(64)
+    two = np.c_[np.zeros(64), np.tile([0.0, 1.0], 32) + 0.1 * 0.99**k, np.tile([3.0, 2.0], 32) - 0.2 * 0.99**k]
+    assert section_drift(two, index=0).period == 2
+    # leaving an unstable cycle whose multiplier is -1.02 (a flip: the record alternates and spreads)
+    away = np.c_[np.zeros(64), 0.5 + 0.01 * (-1.02) ** k, 2.0 - 0.03 * (-1.02) ** k]
+    d = section_drift(away, index=0)
+    assert d.period == 1 and not d.approaching and abs(d.ratio - 1.02) < 1e-9
+    assert estimate_period(away, index=0) == -2
+    # settled records are left to clustering
+    assert section_drift(np.tile([[1.0, 2.0]], (64, 1))).period == 0
+    # the logistic map at r = 3.9 (chaotic) and stationary noise never converge
+    x = [0.3]
+    for _ in range(200):
+        x.append(3.9 * x[-1] * (1 - x[-1]))
+    x = np.array(x)
+    assert section_drift(np.c_[x[:-1], x[1:]]).period == 0 and estimate_period(np.c_[x[:-1], x[1:]]) == 0
+    rng = np.random.default_rng(1)
+    assert not any(section_drift(rng.normal(size=(64, 3))).period for _ in range(200))

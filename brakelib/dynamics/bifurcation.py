@@ -4,7 +4,12 @@ discard a transient, collect section points, estimate the period, label the moti
 Period estimate (:func:`estimate_period`): the last K section points are grouped
 greedily into clusters whose members agree with the cluster's first point to within
 ``tol`` times the spread (max - min) of those points, per coordinate (plane
-coordinate excluded; the spread is floored at 1e-6 of the coordinate's magnitude). The period is the number of clusters if it is at most K / 2
+coordinate excluded; the spread is floored at 1e-6 of the coordinate's magnitude). Before
+clustering, a record that is still approaching or leaving a cycle geometrically is a
+transient (period -2, :func:`section_drift`): its points never repeat to ``tol``, so
+clustering would read a slow approach (a return-map multiplier near +-1, as near a
+period doubling) or the slow departure from the unstable cycle a subcritical doubling
+leaves behind as aperiodic (the paper's mark of chaos), or as a spurious long period. Otherwise the period is the number of clusters if it is at most K / 2
 (every cluster then recurs at least twice), else the motion is aperiodic on this
 record (period 0), or, when that aperiodic record is still contracting, a transient
 (period -2). Labels: "periodic" (period >= 1), "no crossing" (fewer than 2
@@ -24,7 +29,7 @@ import numpy as np
 from brakelib.dynamics.poincare import default_plane_value, poincare_section
 from brakelib.dynamics.system import Periods, as_system
 
-__all__ = ["estimate_period", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
+__all__ = ["estimate_period", "section_drift", "Drift", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
            "param_setter", "SWEEP_PARAMS"]
 
 #: Named sweep parameters of the brake (:mod:`brakelib.model.families`); any system's
@@ -56,14 +61,129 @@ def param_setter(name_or_callable) -> Callable:
     return partial(_member, name_or_callable)
 
 
+def _scale(q: np.ndarray) -> np.ndarray:
+    """Per-coordinate spread of the points q, floored at 1e-6 of the coordinate's
+    magnitude so that a period-1 record (spread = round-off) is not split by its own noise."""
+    scale = np.maximum(np.ptp(q, axis=0), 1e-6 * np.abs(q).max(axis=0))
+    return np.where(scale > 0, scale, 1.0)
+
+
+@dataclass(frozen=True)
+class Drift:
+    """How a record of section points moves against a cycle (:func:`section_drift`).
+
+    Attributes
+    ----------
+    period : int
+        The cycle's period p in crossings; 0 when the record drifts geometrically
+        against no cycle of period <= max_period.
+    ratio : float
+        The mean factor by which |x_(k+p) - x_k| changes per p crossings (along the
+        residue class of the largest drift): below 1
+        the record approaches the cycle (it is attracting), above 1 it leaves it
+        (an unstable cycle, e.g. the one a subcritical period doubling left behind).
+    """
+
+    period: int
+    ratio: float
+
+    @property
+    def approaching(self) -> bool:
+        """Whether the record is converging onto the cycle (a Newton start for it)."""
+        return self.period > 0 and self.ratio < 1.0
+
+
+def section_drift(points: np.ndarray, index: int | None = None, K: int = 64, tol: float = 1e-3,
+                  max_period: int = 8, max_ratio: float = 1.25) -> Drift:
+    """Whether a record of section points is still approaching, or still leaving, a
+    cycle geometrically: a transient, whose points never repeat to ``tol``.
+
+    With d_k = max over coordinates of |x_(k+p) - x_k| / spread (k = 0 .. K - p - 1),
+    read along each residue class k = j mod p (each point of the cycle drifts at its
+    own size), the record approaches a period-p cycle when no class of d grows except
+    below ``tol`` (where round-off may jitter it) and one class starts above ``tol``
+    (the approach is resolvable: a settled record is left to clustering) and falls by
+    more than 0.1% over the record; it leaves one when, symmetrically, no class falls
+    except below ``tol`` and one ends above ``tol`` and grows by more than 0.1%. Near a
+    cycle whose return map over p crossings has a real multiplier r (either sign),
+    d_k ~ |r|^(k / p); a chaotic or quasi-periodic record has no p for which every
+    class moves monotonically over K points. Only slow drifts count, a ratio per p
+    crossings within ``max_ratio`` of 1, and classes of at least 6 terms (p <= K / 7):
+    a record that spends all of its K crossings near the cycle. A chaotic record shadows
+    an unstable cycle for a few crossings and leaves it fast (ratios of 1.6-2.5 per
+    cycle on the fundamental model at mu_s = 0.83-0.87), and such short monotone runs
+    are chaos, not a transient. A
+    spiral approach (complex multipliers) is not recognised here; the spread test of
+    :func:`estimate_period` catches the fast ones. The smallest such p <= ``max_period``
+    is returned.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, n)
+        Section points in time order.
+    index : int, optional
+        The plane coordinate, excluded from the comparison.
+    K : int
+        How many of the last points are read.
+    tol : float
+        The clustering tolerance of :func:`estimate_period`, relative to each coordinate's spread.
+    max_period : int
+        The longest period tried (at most K / 7, so that each residue class has 6 terms).
+    max_ratio : float
+        The fastest drift counted: a ratio per p crossings in [1 / max_ratio, max_ratio].
+
+    Returns
+    -------
+    Drift
+        The cycle's period (0: no geometric drift) and the ratio per p crossings.
+
+    See Also
+    --------
+    estimate_period : which reads a drifting record as a transient (-2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> k = np.arange(64)
+    >>> d = section_drift(np.c_[np.zeros(64), 1 + 0.3 * (-0.995) ** k], index=0)
+    >>> d.period, round(d.ratio, 3), d.approaching
+    (1, 0.995, True)
+    >>> section_drift(np.c_[np.zeros(64), np.tile([0.0, 1.0], 32) + 0.1 * 0.99 ** k], index=0).period
+    2
+    >>> section_drift(np.random.default_rng(0).uniform(size=(64, 2)), index=0).period
+    0
+    """
+    pts = np.asarray(points, dtype=float)
+    if index is not None:
+        pts = np.delete(pts, index, axis=1)
+    q = pts[-K:]
+    scale = _scale(q)
+    for p in range(1, min(int(max_period), q.shape[0] // 7) + 1):
+        d = np.max(np.abs(q[p:] - q[:-p]) / scale, axis=1)
+        # each point of the cycle drifts at its own size: d is monotone along every residue class mod p
+        subs = [d[j::p] for j in range(p)]
+        big = max(subs, key=lambda x: x.max())
+        rate = float((big[-1] / max(big[0], 1e-300)) ** (1.0 / (big.size - 1)))
+        if not 1.0 / max_ratio <= rate <= max_ratio:
+            continue
+        if (all(not ((x[1:] > x[:-1] * (1.0 + 1e-9)) & (x[1:] > tol)).any() for x in subs)
+                and any(x[0] > tol and x[-1] < 0.999 * x[0] for x in subs)):
+            return Drift(p, rate)
+        if (all(not ((x[1:] < x[:-1] * (1.0 - 1e-9)) & (x[:-1] > tol)).any() for x in subs)
+                and any(x[-1] > tol and x[-1] > 1.001 * x[0] for x in subs)):
+            return Drift(p, rate)
+    return Drift(0, 1.0)
+
+
 def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, tol: float = 1e-3) -> int:
     """The period of a record of section points: the number of distinct points among the last K.
 
     The points are clustered as the module docstring says. 0 when aperiodic on the
-    record, -1 if fewer than 2 points, -2 when the record is aperiodic only because
-    it is still contracting (the spread of its second half is below half that of its
-    first half: a transient, e.g. a decay onto the equilibrium, which must not be
-    read as chaos).
+    record, -1 if fewer than 2 points, -2 when the record is a transient, which must
+    not be read as chaos or as a long period: still approaching or leaving a cycle
+    geometrically (:func:`section_drift`), or aperiodic and contracting (the
+    spread of its second half below half that of its first half, e.g. a spiral decay
+    onto the equilibrium).
 
     Parameters
     ----------
@@ -86,7 +206,7 @@ def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, t
 
     See Also
     --------
-    bifurcation_point, brakelib.dynamics.poincare.poincare_section
+    section_drift, bifurcation_point, brakelib.dynamics.poincare.poincare_section
 
     Examples
     --------
@@ -104,10 +224,9 @@ def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, t
     if index is not None:
         pts = np.delete(pts, index, axis=1)
     q = pts[-K:]
-    # spread per coordinate, floored at 1e-6 of the coordinate's magnitude so that a
-    # period-1 record (spread = round-off) is not split by its own noise
-    scale = np.maximum(np.ptp(q, axis=0), 1e-6 * np.abs(q).max(axis=0))
-    scale = np.where(scale > 0, scale, 1.0)
+    if section_drift(q, K=K, tol=tol).period:
+        return -2
+    scale = _scale(q)
     reps: list[np.ndarray] = []
     for x in q:
         for r in reps:

@@ -502,9 +502,11 @@ def orbit_from_simulation(system, plane, value: float | None = None, direction: 
     """A periodic orbit converged from a simulation: integrate past ``t_transient``
     (default 200 system time scales), collect ``n_points`` section crossings, take the
     period in crossings N from :func:`brakelib.dynamics.bifurcation.estimate_period`
-    (at most ``max_crossings``), and converge from the last N points. Works for
+    (at most ``max_crossings``; for a record still converging onto the cycle, the period
+    :func:`~brakelib.dynamics.bifurcation.section_drift` finds), and converge from the
+    last N points. Works for
     attracting orbits; for unstable ones pass a guess to :func:`periodic_orbit`."""
-    from brakelib.dynamics.bifurcation import estimate_period
+    from brakelib.dynamics.bifurcation import estimate_period, section_drift
     from brakelib.dynamics.poincare import default_plane_value, poincare_section
 
     sys_ = as_system(system)
@@ -514,7 +516,11 @@ def orbit_from_simulation(system, plane, value: float | None = None, direction: 
     # tight tolerances: the period estimate clusters points to 1e-3 of their spread
     sec = poincare_section(sys_, k, value, direction, t_transient=t_tr, n_points=n_points, y0=y0, method="dopri5",
                            rtol=1e-10, atol=_system_atol(sys_, 1e-10))
-    N = estimate_period(sec.points, k, K=min(n_points, 2 * max_crossings), tol=tol)
+    K = min(n_points, 2 * max_crossings)
+    N = estimate_period(sec.points, k, K=K, tol=tol)
+    if N == -2:  # still approaching a cycle: Newton starts from its latest points
+        drift = section_drift(sec.points, k, K=K, tol=tol)
+        N = drift.period if drift.approaching else N
     if N < 1:
         raise RuntimeError(f"orbit_from_simulation({sys_.label}): the motion after the transient is not periodic "
                            f"with at most {max_crossings} crossings (estimate_period gave {N})")
