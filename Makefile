@@ -3,6 +3,7 @@
 #   make test    unit tests, notebooks under nbval, book build, headless-browser check
 #   make run NB=fundamental ARGS="-p mu_s 0.9"   one notebook -> its own _build/runs/<name>-<time>/
 #   make report PARAMS=my.toml                   your brake -> _build/reports/<name>/index.html
+#   make bench [ARGS=--quick]   benchmarks beside their peers -> benchmarks/RESULTS.md
 #   make clean   remove _build (make distclean also removes .venv)
 #   make refresh-notebooks [NB="a b"]   (maintainers) re-execute the committed notebooks in place
 
@@ -67,11 +68,11 @@ JB_FLAGS ?= -W -n --keep-going
 # cells leave a core idle
 JOBS ?= 2
 
-.PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report test test-unit \
+.PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report bench test test-unit \
         test-notebooks test-browser kernels clean distclean
 
 help:
-	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,9p' Makefile | sed 's/^# \{0,1\}//'
 
 # ---------------------------------------------------------------- environment
 .venv venv: $(STAMP)
@@ -158,6 +159,16 @@ run: $(STAMP)
 report: $(STAMP)
 	@test -n "$(PARAMS)" || { echo 'usage: make report PARAMS=my.toml [ARGS="--quick ..."]'; exit 2; }
 	$(BIN)/brakelib report --params $(PARAMS) $(ARGS)
+
+# ---------------------------------------------------------------- benchmarks
+# The peers (LSODA, CVODE, pynamicalsys) go into the venv only here: the tests never need them.
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(STAMP) benchmarks/requirements.txt
+	$(PY) -m pip install --quiet -r benchmarks/requirements.txt
+	touch $@
+
+bench: $(BENCH_STAMP)
+	$(PY) benchmarks/bench.py $(ARGS)
 
 # ---------------------------------------------------------------- tests
 # Each step runs even if an earlier one failed; the exit code is non-zero if any

@@ -1,8 +1,10 @@
-"""Benchmarks of the Lyapunov kernels (issue 3 item 7, issue 9 item 6). Run:
-    NUMBA_CACHE_DIR=/tmp/nbcache python benchmarks/bench.py [--quick]
+"""Benchmarks of the Lyapunov kernels (issue 3 item 7, issue 9 item 6, issue 17 items 1 and 4). Run:
+    make bench            (installs the peers of benchmarks/requirements.txt, then runs this)
+    make bench ARGS=--quick
 Writes benchmarks/RESULTS.md (every target side by side, met / not met). C
 reference: benchmarks/lyap.c built with gcc -O3 -march=native into benchmarks/build/.
-Takes ~5 minutes on 2 cores (--quick: ~1.5 minutes, shorter horizons).
+Peers run in the same process (benchmarks/peers.py): LSODA (numbalsoda), CVODE BDF
+(scikit-sundae) and pynamicalsys. Takes ~10 minutes on 2 cores (--quick: ~3 minutes).
 """
 from __future__ import annotations
 
@@ -25,6 +27,8 @@ from brakelib import integrate as I  # noqa: E402
 from brakelib import lyapunov as L  # noqa: E402
 from brakelib import model, presets  # noqa: E402
 from brakelib.dynamics.sweep import sweep  # noqa: E402
+
+import peers  # noqa: E402  (benchmarks/peers.py)
 
 # -ffp-contract=off: gcc's default fuses a*b+c into FMA instructions, LLVM (numba
 # without fastmath) does not; with it off the C loop does the same arithmetic as
@@ -281,15 +285,21 @@ def issue9_rows(quick=False):
     t = time.perf_counter()
     L.lyapunov_spectrum(pts[0], 200.0, 300.0, n_vectors=1)
     out["map_point_serial_s"] = time.perf_counter() - t
-    # Lorenz, 2100 time units, full spectrum
-    kw = dict(t_transient=0.0, t_total=2100.0, rtol=1e-6, atol=1e-8, renorm_interval=0.1)
-    L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, **{**kw, "t_total": 10.0})
-    best = math.inf
-    for _ in range(5):
-        t = time.perf_counter()
-        lz = L.lyapunov_spectrum_system(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, **kw)
-        best = min(best, time.perf_counter() - t)
-    out["lorenz"] = (best, lz, kw)
+    # Lorenz, 2100 time units, full spectrum, beside pynamicalsys
+    out["lorenz"] = peers.lorenz_peers(repeats=3 if quick else 5)
+    # the real brake at 10% damping: 200 + 1000 squeal periods at the library's defaults, with its own check
+    real10 = presets.real().with_damping(0.1)
+    L.lyapunov_spectrum(real10, 0.0, 1e-3)
+    t = time.perf_counter()
+    rs = L.lyapunov_spectrum(real10, Periods(200), Periods(1000), check=True)
+    out["real"] = (time.perf_counter() - t, rs)
+    # stiff peers on the extended system (state + one tangent vector)
+    fund = presets.fundamental("text")
+    span = 0.2 if quick else 1.0
+    cases = [(f"fundamental mu_s = {m:g}{' (periodic: lambda_1 = 0)' if m == 0.75 else ''}", fund.replace(mu_s=m),
+              200.0, 300.0 * span, rt) for m in (0.85, 0.75) for rt in (L.INDICATOR_RTOL, 1e-6)]
+    cases += [("real brake, 10% damping", real10, 0.05, 0.3 * span, rt) for rt in (L.INDICATOR_RTOL, 1e-7)]
+    out["stiff"] = peers.stiff_peers(cases, repeats=1 if quick else 2)
     return out
 
 
@@ -365,9 +375,12 @@ def issue9_lines(r, met, ratio):
     ad_err = np.abs(a["adaptive"][0] - a["ref"])
     ivp_full = a["ivp_python"][1] / r["window"] * (n_tr + n_to) * T
     sp_ivp = ivp_full / t_ad
-    t_lz, lz, kw = q["lorenz"]
-    lref = np.array([0.9056, 0.0, -14.5723])
-    lz_ok = bool(np.all(np.abs(lz.exponents - lref) <= 2 * lz.stderr))
+    t_lz, lz_exp, lz_err, lz_steps, kw = q["lorenz"]["ours"]
+    t_pd, pd_exp, pd_err = q["lorenz"]["pynamicalsys"]
+    lz_ok = peers.within(lz_exp, peers.SPROTT_LORENZ, lz_err)
+    pd_ok = peers.within(pd_exp, peers.SPROTT_LORENZ, pd_err)
+    t_rs, rs = q["real"]
+    rs_ok = bool(rs.converged) and t_rs <= 5.0
     return [
         "## Targets (issue 9)", "",
         f"Fundamental model at mu_s = 0.85, default horizons {n_tr:g} + {n_to:g} squeal periods "
@@ -385,13 +398,19 @@ def issue9_lines(r, met, ratio):
         f"{sp_ivp:.1f}x ({ivp_full:.0f} s vs {t_ad:.2f} s); window errors lambda_1 / lambda_4: ours "
         f"{ad_err[0]:.1e} / {ad_err[-1]:.1e}, DOP853 rtol 1e-8 {ivp_err[0]:.1e} / {ivp_err[-1]:.1e} 1/s | "
         f"{met(sp_ivp >= 100)} |",
-        f"| lambda_1 per map point <= 0.05 s (fundamental, 200 s + 300 s, batch call) | "
+        f"| lambda_1 per map point <= 0.03 s (fundamental, 200 s + 300 s, batch call) | "
         f"{q['map_point_s']:.3f} s per point (serial single point {q['map_point_serial_s']:.3f} s) | "
-        f"{met(q['map_point_s'] <= 0.05)} |",
-        f"| Lorenz full spectrum over 2100 time units <= 25 ms | {t_lz * 1e3:.1f} ms ({lz.steps} steps, "
-        f"rtol {kw['rtol']:g}, QR every {kw['renorm_interval']:g}) | {met(t_lz <= 0.025)} |",
-        f"| Lorenz exponents within 2 stderr of 0.9056, 0, -14.5723 | {_fmt(lz.exponents)} +- {_fmt(lz.stderr)} | "
-        f"{met(lz_ok)} |",
+        f"{met(q['map_point_s'] <= 0.03)} |",
+        f"| real-brake spectrum (10% damping) over 1000 periods, converged, <= 5 s | {t_rs:.2f} s "
+        f"(200 + 1000 periods, rtol {rs.rtol:g}, {rs.steps} steps; its check: converged = {rs.converged}, "
+        f"lambda = {_fmt(rs.exponents)} +- {_fmt(rs.stderr)}) | {met(rs_ok)} |",
+        f"| Lorenz full spectrum over 2100 time units at rtol {kw['rtol']:g} <= 25 ms | {t_lz * 1e3:.1f} ms "
+        f"({lz_steps} steps, QR every {kw['renorm_interval']:g}) | {met(t_lz <= 0.025)} |",
+        f"| ... and faster than pynamicalsys 1.7.0 at the same tolerance (RK45, atol {kw['atol']:g}), measured here "
+        f"| {t_pd * 1e3:.0f} ms: brakelib {t_pd / t_lz:.1f}x faster | {met(t_lz < t_pd)} |",
+        f"| both within 2 stderr of Sprott's 0.9056, 0, -14.5723 | brakelib {_fmt(lz_exp)} +- {_fmt(lz_err)}; "
+        f"pynamicalsys {_fmt(pd_exp)} +- {_fmt(pd_err)} (batch means of its running estimate) | "
+        f"{met(lz_ok and pd_ok)} |",
         f"| kernel per RK4 tangent step vs the C loop <= 1.0x | {ratio:.2f} | {met(ratio <= 1.0)} |",
         "",
         f"Spectra (1/s): RK4 {_fmt(rk.exponents)} +- {_fmt(rk.stderr)}; adaptive (rtol {ad.rtol:g}) "
@@ -403,8 +422,8 @@ def issue9_lines(r, met, ratio):
         "tangent error norm, Gram-Schmidt about every step). In the stick band (rate ~8.5e3 1/s) the tangent "
         "vectors feel the stiff contraction, so the explicit pair stays at its stability limit there, as RK4 must; "
         "it gains in the slip phases and in the state-only transient. lambda_1 alone (one tangent vector, the path "
-        "of maps and onsets) needs about 4x fewer steps than the full spectrum. A stiff (Rosenbrock or exponential) "
-        "tangent step would be the next cure.",
+        "of maps and onsets) needs about 4x fewer steps than the full spectrum. The stiff alternatives (LSODA, CVODE "
+        "BDF, a Rosenbrock-W method) are measured below.",
         "",
         "The kernel against C: tanh and sech written through exp (tanh x = (1 - e^-2|x|) / (1 + e^-2|x|), "
         "sech y = 2 e^-|y| / (1 + e^-2|y|), with expm1, with exp, with and without a clamp against denormals, with "
@@ -412,7 +431,72 @@ def issue9_lines(r, met, ratio):
         "kernel slower here, 569-698 ns per RK4 tangent step against 489 ns with libm's tanh and cosh (C loop 463 "
         "ns), although the bare exp pair is faster than tanh + cosh in a scalar loop (16-25 vs 35 ns): LLVM merges "
         "the repeated tanh and cosh of rhs and jac, and not the rewritten forms. The libm forms stay.",
+        "", *stiff_lines(q["stiff"], r["quick"]),
     ]
+
+
+# Measured with the Rosenbrock-W prototype wired into the kernels, then reverted (stop 23,
+# 2026-12-17); benchmarks/stiff_prototype.py reruns its state-only comparison.
+ROSENBROCK_NOTE = [
+    "### A Rosenbrock-W tangent integrator (measured, not adopted)", "",
+    "ROS34PW2 (order 3, embedded order 2, L-stable; one 4 x 4 LU of W = I - h gamma J per step serving the state "
+    "and every tangent column) was wired into the Lyapunov kernels beside DOPRI5 with the same frame error norm and "
+    "a PI controller, and run on the book's points (200 + 1000 squeal periods; steps, wall s), then reverted:", "",
+    "| point | rtol | DOPRI5 | ROS34PW2 |", "|---|---|---|---|",
+    "| fundamental mu_s = 0.85, lambda_1 | 3e-5 | 483391 steps, 1.4-3.1 s | 241692 steps, 0.9 s |",
+    "| fundamental mu_s = 0.85, lambda_1 | 1e-6 | 535174, 1.91 s | 746022, 2.59 s |",
+    "| real brake, 10% damping, lambda_1 | 3e-5 | 67986, 0.29 s | 281418, 1.19 s |",
+    "| real brake, 10% damping, lambda_1 | 1e-6 | 108007, 0.47 s | 850300, 3.16 s |",
+    "| fundamental mu_s = 0.85, full spectrum | 1e-7 | 5872871, 23.6 s | 59330530, 333 s |", "",
+    "It won only at the fundamental model's loose indicator tolerance (1.4-3x), lost wherever the book needs "
+    "accuracy and on the real brake at any tolerance, and tripled the cold compile time of every adaptive kernel "
+    "(first spectrum 50 -> 155 s).",
+]
+
+
+def stiff_lines(rows, quick):
+    """The stiff peers' table (issue 17 item 1) and the verdict it supports."""
+    lines = [
+        "## Stiff solvers on the extended system (issue 17, item 1)", "",
+        "State + one tangent vector (8-dim: the system behind every lambda_1 map point and onset), from the same point "
+        "on the attractor (after the transient), over the same span and at the same rtol, with brakelib's atol; "
+        "brakelib's tangent alignment (t_a) is discarded by every solver. brakelib: its DOPRI5 kernel (frame error "
+        "norm, Gram-Schmidt every 10 steps), lambda_1 +- its standard error. LSODA (ODEPACK through numbalsoda 0.3.4; "
+        "Adams/BDF switching by its own stiffness test; right-hand side a numba cfunc calling brakelib's compiled "
+        "model) and CVODE BDF (SUNDIALS through scikit-sundae 1.2.0; numba-compiled right-hand side called from its "
+        "Python callback, its own finite-difference Jacobian): the finite-time exponent ln(|v(T)| / |v(t_a)|) / "
+        "(T - t_a) of the unrenormalised vector. On a chaotic attractor the solvers follow different trajectories "
+        "after a few Lyapunov times, so their exponents can agree only within brakelib's standard error; on the "
+        "periodic point the exact lambda_1 is 0 and the deviation is the integration error."
+        + (" **Quick mode: spans 5x shorter.**" if quick else ""), "",
+        "| case | rtol | span s | brakelib DOPRI5 | LSODA | CVODE BDF | LSODA / brakelib time | "
+        "|LSODA - brakelib| in brakelib stderr |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    ratios = []
+    for r in rows:
+        t_o, l_o, e_o, steps = r["ours"]
+        t_l, l_l = r["lsoda"]
+        t_c, l_c, nf_c = r["cvode"]
+        ratios.append(t_l / t_o)
+        lines.append(
+            f"| {r['label']} | {r['rtol']:g} | {r['t_total']:g} | {t_o:.3f} s, {l_o:.4g} +- {e_o:.2g} ({steps} steps) "
+            f"| {t_l:.3f} s, {l_l:.4g} | {t_c:.2f} s, {l_c:.4g} | {t_l / t_o:.2f} | {abs(l_l - l_o) / e_o:.1f} |")
+    faster = [f"{r['label']} at {r['rtol']:g} ({1 / x:.1f}x)" for r, x in zip(rows, ratios) if x < 1]
+    slower = [f"{r['label']} at {r['rtol']:g} ({x:.1f}x)" for r, x in zip(rows, ratios) if x >= 1]
+    lines += [
+        "", f"LSODA is faster than brakelib's DOPRI5 on {len(faster)} of {len(rows)} rows"
+        + (": " + "; ".join(faster) if faster else "") + ". brakelib is faster on "
+        + ("; ".join(slower) if slower else "none") + ". "
+        "CVODE pays a Python call per evaluation (its callback interface), so it is no contender for a system this "
+        "small; LSODA, whose cfunc right-hand side runs no Python, is the fair peer. Where LSODA wins it is the "
+        "fundamental model, whose stick band (8.5e3 1/s against a 1.43 s period) holds an explicit pair at its "
+        "stability limit for most of each period and lets BDF take the band in large steps; on the real brake "
+        "(stick rate 1.6e5 1/s against a 0.35 ms period, ~50 limited steps a period) the explicit pair wins. "
+        "The engine's choice, and why, is in the docstring of brakelib.dynamics.lyapunov.", "",
+        *ROSENBROCK_NOTE,
+    ]
+    return lines
 
 
 def _fmt(v):
