@@ -130,6 +130,20 @@ def test_tolerance_scan_converges_on_lorenz_and_tightens_the_sum_rule():
     assert len(scan.text().splitlines()) == 3 and "rtol   1e-04" in scan.text()
 
 
+def test_tolerance_scan_of_an_exactly_regular_system_is_converged():
+    """diag(-1, -2): standard errors of 1e-9 1/s, below the integration error (1e-5
+    relative at rtol 1e-5); the scan still finds the loosest tolerance converged, and a
+    real disagreement (1e-3 relative) is still one."""
+    from brakelib.dynamics import systems
+    from brakelib.dynamics.system import System
+
+    diag = System(rhs=systems.diag_rhs, jac=systems.diag_jac, p=np.array([-1.0, -2.0]), y0=np.ones(2), dt=0.01)
+    scan = L.tolerance_scan(diag, (1e-5, 1e-7), t_transient=1.0, t_total=20.0)
+    assert np.all(scan.spectra[0].stderr < 1e-6) and scan.converged_rtol == 1e-5
+    off = dataclasses.replace(scan.spectra[1], exponents=scan.spectra[1].exponents * (1 + 1e-3))
+    assert L.ToleranceScan(rtols=scan.rtols, spectra=(scan.spectra[0], off), seconds=(0, 0)).converged_rtol is None
+
+
 def test_tolerance_scan_reports_no_converged_tolerance_when_the_tightest_disagree():
     scan = L.tolerance_scan(_lorenz_system(), rtols=(1e-4, 1e-6), t_transient=5.0, t_total=50.0)
     fake = L.ToleranceScan(rtols=scan.rtols, spectra=(scan.spectra[0], dataclasses.replace(

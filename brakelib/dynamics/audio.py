@@ -166,10 +166,12 @@ def render(signal, sample_rate, *, fade: float = 0.01, gain="peak", name: str = 
     ----------
     signal : array_like, shape (N,)
         The signal (N >= 2, finite), in any physical unit (e.g. m/s).
-    sample_rate : float
-        Its sampling rate, Hz.
+    sample_rate : int
+        Its sampling rate, Hz (:func:`check_sample_rate`: an integer in
+        [:data:`MIN_SAMPLE_RATE`, :data:`MAX_SAMPLE_RATE`]).
     fade : float
-        Length of the fade-in and fade-out ramps, s.
+        Length of the fade-in and fade-out ramps, s (>= 0; at most half the signal is
+        ramped at each end).
     gain : "peak" or float
         "peak": normalise the peak to :data:`PEAK` of full scale; a number > 0: the
         signal's value at full scale.
@@ -187,7 +189,8 @@ def render(signal, sample_rate, *, fade: float = 0.01, gain="peak", name: str = 
     ------
     ValueError
         A signal that is not 1-D with >= 2 samples, non-finite or silent (all zero),
-        a bad ``gain``, or a fixed gain the signal would clip at.
+        a sample rate out of range, a negative or non-finite ``fade``, a bad ``gain``,
+        or a fixed gain the signal would clip at.
 
     See Also
     --------
@@ -207,6 +210,8 @@ def render(signal, sample_rate, *, fade: float = 0.01, gain="peak", name: str = 
         raise ValueError(f"{name}: must be a 1-D array of at least 2 samples, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
         raise ValueError(f"{name}: holds non-finite values (nan or inf): no sound can be made of it")
+    sample_rate = check_sample_rate(sample_rate)
+    fade = check_fade(fade, math.inf)  # fade_in_out ramps at most half the signal at each end
     gain = check_gain(gain)
     x = fade_in_out(x, sample_rate, fade)
     peak = float(np.max(np.abs(x)))

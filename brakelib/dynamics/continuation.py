@@ -682,7 +682,7 @@ def _orbit_engine(fam, orbit, st, lam_range, S=None):
 
 def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
                     settings: ContinuationSettings | None = None, max_points: int | None = None,
-                    _tangent=None, _index: int = 0, stop_test=None, resections: int = 3) -> Branch:
+                    stop_test=None, resections: int = 3) -> Branch:
     """Continue a periodic orbit in one parameter, locating its bifurcations.
 
     Continues ``orbit`` (computed at ``param`` = ``value``) within ``lam_range``,
@@ -715,11 +715,6 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         Step control and location tolerances.
     max_points : int, optional
         Points on the branch (default ``settings.max_points``).
-    _tangent : ndarray, optional
-        Internal (:func:`period_doubling_cascade`): the starting tangent in scaled
-        unknowns, used instead of ``direction``.
-    _index : int
-        Internal: the branch index recorded in the special points.
     stop_test : callable, optional
         (point, special points so far) -> bool: stop the branch when True.
     resections : int
@@ -740,17 +735,26 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
     --------
     continue_equilibria, hopf_orbit, period_doubling_cascade, analyse
     """
+    return _continue_orbits(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test,
+                            resections)
+
+
+def _continue_orbits(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test, resections,
+                     tangent=None, index: int = 0) -> Branch:
+    """:func:`continue_orbits`, started along ``tangent`` (scaled unknowns, instead of
+    ``direction``: :func:`period_doubling_cascade` leaves a doubling along the
+    doubled branch) and recording ``index`` as the branch index of its special points."""
     st = settings or ContinuationSettings()
     fam = family(base, param)
     eng, sh = _orbit_engine(fam, orbit, st, lam_range)
     u0 = orbit.points[:, sh.keep].ravel()
     w0 = eng.wvec(u0, float(value))
-    if _tangent is None:
+    if tangent is None:
         t0 = np.zeros(w0.size)
         t0[-1] = 1.0 if direction > 0 else -1.0
     else:
-        t0 = _tangent
-    pts, special, stop, _, ts = eng.run(w0, t0, "periodic", _index, max_points=max_points, stop_test=stop_test)
+        t0 = tangent
+    pts, special, stop, _, ts = eng.run(w0, t0, "periodic", index, max_points=max_points, stop_test=stop_test)
     name = orbit.plane
     br = Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=name)
     budget = (max_points or st.max_points) - len(pts)
@@ -763,8 +767,8 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         except RuntimeError:
             return br
         d = 1 if ts[-1][-1] >= 0 else -1
-        rest = continue_orbits(base, param, lam_range, o2, last.value, direction=d, settings=st,
-                               max_points=budget, _index=_index, stop_test=stop_test, resections=resections - 1)
+        rest = _continue_orbits(base, param, lam_range, o2, last.value, d, st, budget, stop_test, resections - 1,
+                                index=index)
         br = Branch("periodic", fam.name, pts + rest.points[1:], special + rest.special, rest.stop,
                     crossings=orbit.crossings, plane=name)
     return br
@@ -957,8 +961,8 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
         def stop_test(bp, special):
             return any(new_pd(s) for s in special)
 
-        br = continue_orbits(base, param, lam_range, cur, lam0, settings=st, max_points=max_points,
-                             _tangent=tang, _index=k, direction=direction, stop_test=stop_test)
+        br = _continue_orbits(base, param, lam_range, cur, lam0, direction, st, max_points, stop_test, 3,
+                              tangent=tang, index=k)
         branches.append(br)
         pd = [s for s in br.special if new_pd(s)]
         if not pd:

@@ -1114,7 +1114,7 @@ def lyapunov_exponent1(system, t_transient=Periods(200), t_total=Periods(1000), 
     return lyapunov_spectrum(system, t_transient, t_total, n_vectors=1, **kwargs)
 
 
-def agreement(a: LyapunovSpectrum, b: LyapunovSpectrum, k: float = 2.0) -> np.ndarray:
+def agreement(a: LyapunovSpectrum, b: LyapunovSpectrum, k: float = 2.0, rel_floor: float = 0.0) -> np.ndarray:
     """Per exponent, whether two spectra of one system agree within ``k`` combined standard errors.
 
     Parameters
@@ -1124,13 +1124,22 @@ def agreement(a: LyapunovSpectrum, b: LyapunovSpectrum, k: float = 2.0) -> np.nd
         of exponents.
     k : float
         The bound, in combined standard errors hypot(s_a, s_b).
+    rel_floor : float
+        A floor under the combined standard error, relative to the exponent:
+        max(hypot(s_a, s_b), rel_floor max(|lambda_a|, |lambda_b|)). A regular system's
+        block estimates agree to round-off, so its standard errors (1e-9 1/s for
+        y' = diag(-1, -2) y) fall below the integration error itself (about rtol
+        relative), and without a floor two tolerances of an exactly known spectrum
+        would "disagree"; :meth:`ToleranceScan.agrees` floors at the looser rtol.
 
     Returns
     -------
     ndarray of bool
-        One entry per exponent: abs(lambda_a - lambda_b) <= k hypot(s_a, s_b).
+        One entry per exponent: abs(lambda_a - lambda_b) <= k times the floored
+        combined standard error.
     """
-    return np.abs(a.exponents - b.exponents) <= k * np.hypot(a.stderr, b.stderr)
+    scale = np.maximum(np.hypot(a.stderr, b.stderr), rel_floor * np.maximum(np.abs(a.exponents), np.abs(b.exponents)))
+    return np.abs(a.exponents - b.exponents) <= k * scale
 
 
 @dataclass(frozen=True)
@@ -1144,8 +1153,10 @@ class ToleranceScan:
     seconds: tuple
 
     def agrees(self, i: int, j: int) -> bool:
-        """Spectra i and j agree: every exponent within two combined standard errors."""
-        return bool(np.all(agreement(self.spectra[i], self.spectra[j])))
+        """Spectra i and j agree: every exponent within two combined standard errors,
+        floored at the looser tolerance's relative precision (:func:`agreement`)."""
+        return bool(np.all(agreement(self.spectra[i], self.spectra[j],
+                                     rel_floor=max(self.rtols[i], self.rtols[j]))))
 
     @property
     def converged_rtol(self) -> float | None:
@@ -1220,6 +1231,8 @@ def tolerance_scan(system, rtols=(3e-5, 3e-6, 3e-7, 3e-8), t_transient=Periods(2
     >>> scan = tolerance_scan(diag, (1e-5, 1e-7), t_transient=1.0, t_total=20.0)
     >>> scan.rtols, [np.round(s.exponents, 4) + 0.0 for s in scan.spectra]
     ((1e-05, 1e-07), [array([-1., -2.]), array([-1., -2.])])
+    >>> scan.converged_rtol
+    1e-05
     """
     rt = tuple(float(r) for r in rtols)
     if len(rt) < 2 or any(not (math.isfinite(r) and r > 0) for r in rt):
