@@ -19,6 +19,20 @@ resumable steps (:func:`transient_kernel`, :func:`_interval`, :func:`gram_schmid
 :func:`_record_running`, :func:`lyapunov_kernel`); chunked calls, which feed the tqdm
 progress bars, give the same numbers bit for bit.
 
+Why an explicit pair on a stiff model (benchmarks/RESULTS.md, one run of
+``make bench``): on state + one tangent vector, from the same attractor point over the
+same span and rtol, LSODA (ODEPACK's Adams/BDF switching, through numbalsoda with a
+compiled right-hand side) is 1.7-2.4x faster than this engine on the fundamental
+model, whose stick band (8.5e3 1/s against a 1.43 s period) holds an explicit pair at
+its stability limit, and 1.8-1.9x slower on the real brake (1.6e5 1/s against 0.35 ms:
+only ~50 limited steps a period); CVODE BDF through its Python callback is 6-30x
+slower than either; a Rosenbrock-W method (ROS34PW2) in these kernels won 1.4-3x at
+the fundamental model's indicator tolerance only, lost wherever accuracy is needed
+and tripled the compile time. All agree within the standard errors. The engine stays
+DOPRI5 for every system; an LSODA path for lambda_1 alone on the fundamental model is
+the measured gain left (numbalsoda ships no wheels and has no step callback, so a
+full spectrum would restart it at every Gram-Schmidt).
+
 Units. :attr:`LyapunovSpectrum.exponents` are natural-log rates, 1/s:
 d = d_0 e^(lambda t). Eq. (16) of the paper is written in base 2, d = d_0 2^(lambda t),
 whose exponents are lambda / ln 2 (bits/s, :attr:`LyapunovSpectrum.exponents_bits`).
