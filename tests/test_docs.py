@@ -29,7 +29,7 @@ ENTRY_POINTS = [
     "brakelib.cli.explore_state.analyse",
     "brakelib.cli.explore_state.simulate",
     "brakelib.design.suppression.table2_sensitivity",
-    "brakelib.book.verdict.motion_at",
+    "brakelib.studies.verdict.motion_at",
     "brakelib.dynamics.integrate.flow_and_monodromy",
     "brakelib.dynamics.poincare.poincare_section",
     "brakelib.dynamics.poincare.poincare_section_system",

@@ -1,4 +1,5 @@
-"""The layers of brakelib: the generic dynamics toolkit knows nothing of the brake."""
+"""The layers of brakelib: the generic dynamics toolkit knows nothing of the brake, and the
+studies of the brake know nothing of the book or the command line."""
 import pkgutil
 import subprocess
 import sys
@@ -6,9 +7,20 @@ import sys
 import pytest
 
 import brakelib.dynamics
+import brakelib.studies
 
 DYNAMICS = sorted(f"brakelib.dynamics.{m.name}" for m in pkgutil.iter_modules(brakelib.dynamics.__path__))
 ABOVE = ("brakelib.model", "brakelib.studies", "brakelib.design", "brakelib.book", "brakelib.cli")
+STUDIES = sorted(f"brakelib.studies.{m.name}" for m in pkgutil.iter_modules(brakelib.studies.__path__))
+ABOVE_STUDIES = ("brakelib.book", "brakelib.cli")
+
+
+def _loaded(module, prefixes):
+    code = (f"import sys, {module}\n"
+            f"print('\\n'.join(m for m in sys.modules if m.startswith({prefixes!r})))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return [m for m in out.stdout.split() if m]
 
 
 def test_the_dynamics_modules_are_found():
@@ -18,20 +30,20 @@ def test_the_dynamics_modules_are_found():
 
 @pytest.mark.parametrize("module", DYNAMICS)
 def test_importing_a_dynamics_module_loads_no_brake_module(module):
-    code = (f"import sys, {module}\n"
-            f"print('\\n'.join(m for m in sys.modules if m.startswith({ABOVE!r})))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr[-2000:]
-    loaded = [m for m in out.stdout.split() if m]
+    loaded = _loaded(module, ABOVE)
+    assert not loaded, f"{module} loads {loaded}"
+
+
+@pytest.mark.parametrize("module", STUDIES)
+def test_importing_a_study_loads_neither_the_book_nor_the_command_line(module):
+    loaded = _loaded(module, ABOVE_STUDIES)
     assert not loaded, f"{module} loads {loaded}"
 
 
 def test_the_check_can_fail():
-    # the same probe on a module that does import the model reports it
-    code = ("import sys, brakelib.studies.maps\n"
-            f"print('\\n'.join(m for m in sys.modules if m.startswith({ABOVE!r})))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert "brakelib.model.presets" in out.stdout.split()
+    # the same probes on modules that do import what they look for report it
+    assert "brakelib.model.presets" in _loaded("brakelib.studies.maps", ABOVE)
+    assert "brakelib.cli.core" in _loaded("brakelib.cli.explore_state", ABOVE_STUDIES)
 
 
 def test_the_readme_layout_names_every_module():

@@ -1,11 +1,11 @@
-"""brakelib.book.verdict: one statement per brake from the criteria, the spectrum and the section."""
+"""brakelib.studies.verdict: one statement per brake from the criteria, the spectrum and the section."""
 import math
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from brakelib.book.verdict import classify_motion, oscillation_frequency, reconcile
+from brakelib.studies.verdict import classify_motion, oscillation_frequency, reconcile
 
 
 def spec(lam, err, chaotic, converged=True):
@@ -57,7 +57,7 @@ def test_a_plane_never_crossed_is_said_so():
 
 
 def test_section_plane_is_the_papers_for_its_brakes_and_the_equilibrium_otherwise():
-    from brakelib.book.verdict import section_plane
+    from brakelib.studies.verdict import section_plane
     from brakelib.model import equations, presets
 
     fund, real = presets.fundamental(), presets.real()
@@ -68,7 +68,7 @@ def test_section_plane_is_the_papers_for_its_brakes_and_the_equilibrium_otherwis
 
 
 def test_motion_at_a_brake_whose_equilibrium_is_stable_is_decaying():
-    from brakelib.book.verdict import motion_at
+    from brakelib.studies.verdict import motion_at
     from brakelib.dynamics import lyapunov
     from brakelib.dynamics.system import Periods
     from brakelib.model import presets, stability

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from brakelib.book.verdict import motion_at, reconcile, section_plane
+from brakelib.studies.verdict import motion_at, reconcile, section_plane
 from brakelib.model.params import Params
 
 __all__ = ["ReportSettings", "ReportResult", "brake_report"]

@@ -5,7 +5,7 @@ brakelib's results in the book. Each entry: key -> (value, description, where).
 Lists are Lyapunov spectra as printed (units discussed in :mod:`brakelib.dynamics.lyapunov`).
 
 The helpers at the end let a chapter tell whether it runs on one of the paper's
-brakes (:func:`is_paper_brake`): only then does it set the paper's values beside
+brakes (:func:`brakelib.model.presets.is_paper_brake`): only then does it set the paper's values beside
 its own; otherwise it shows :func:`not_paper_banner` and omits the comparison.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ import html
 from typing import Any
 
 from brakelib.model.params import Params
-from brakelib.model.presets import preset
+from brakelib.model.presets import changed_fields, is_paper_brake, preset  # noqa: F401 (the chapters call paper.is_paper_brake)
 
 PAPER: dict[str, tuple[object, str, str]] = {
     # Table 1, derived friction values
@@ -96,28 +96,6 @@ def paper_value(key: str):
         return PAPER[key][0]
     except KeyError:
         raise KeyError(f"no paper value {key!r}; known: {', '.join(PAPER)}") from None
-
-
-def is_paper_brake(params: Params, name: str) -> bool:
-    """True when ``params`` is the paper's preset ``name`` ("fundamental" or "real")
-    apart from the friction level mu_s and the damping scale, which the paper
-    itself varies (every other field equal to Table 1's value)."""
-    ref = preset(name)
-    skip = {"name", "mu_s", "c_a", "c_b"}
-    for field_name in ref.__dataclass_fields__:
-        if field_name in skip:
-            continue
-        if getattr(params, field_name) != getattr(ref, field_name):
-            return False
-    # the damping may be scaled, but keeping the paper's ratio c_b / c_a
-    return abs(params.c_b / params.c_a - ref.c_b / ref.c_a) <= 1e-9 * ref.c_b / ref.c_a
-
-
-def changed_fields(params: Params, name: str) -> dict[str, Any]:
-    """The fields of ``params`` that differ from the preset ``name``."""
-    ref = preset(name)
-    return {f: getattr(params, f) for f in ref.__dataclass_fields__
-            if f != "name" and getattr(params, f) != getattr(ref, f)}
 
 
 def describe(params: Params, name: str) -> str:

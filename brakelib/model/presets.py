@@ -53,7 +53,7 @@ from brakelib.model.params import DEFAULT_PRESSURE_MODEL, FIELDS, Params, Pressu
 
 __all__ = ["FIELDS", "Params", "PressureModel", "DEFAULT_PRESSURE_MODEL", "FUNDAMENTAL_THETA_A", "fundamental",
            "real", "preset", "PRESETS", "PRESET_DEFAULTS", "preset_default", "theta_A_candidates",
-           "params_from_mapping"]
+           "params_from_mapping", "is_paper_brake", "changed_fields"]
 
 # ---------------------------------------------------------------------------
 # The paper's numbers (Table 1 and section 3.1 text) used to pin ambiguities.
@@ -167,6 +167,28 @@ def preset(name: str, **changes: Any) -> Params:
     except KeyError:
         raise ValueError(f"preset={name!r}: must be one of {', '.join(PRESETS)}") from None
     return factory(**changes)
+
+
+def is_paper_brake(params: Params, name: str) -> bool:
+    """True when ``params`` is the paper's preset ``name`` ("fundamental" or "real")
+    apart from the friction level mu_s and the damping scale, which the paper
+    itself varies (every other field equal to Table 1's value)."""
+    ref = preset(name)
+    skip = {"name", "mu_s", "c_a", "c_b"}
+    for field_name in ref.__dataclass_fields__:
+        if field_name in skip:
+            continue
+        if getattr(params, field_name) != getattr(ref, field_name):
+            return False
+    # the damping may be scaled, but keeping the paper's ratio c_b / c_a
+    return abs(params.c_b / params.c_a - ref.c_b / ref.c_a) <= 1e-9 * ref.c_b / ref.c_a
+
+
+def changed_fields(params: Params, name: str) -> dict[str, Any]:
+    """The fields of ``params`` that differ from the preset ``name``."""
+    ref = preset(name)
+    return {f: getattr(params, f) for f in ref.__dataclass_fields__
+            if f != "name" and getattr(params, f) != getattr(ref, f)}
 
 
 def params_from_mapping(base: Params, values: Mapping[str, Any]) -> Params:

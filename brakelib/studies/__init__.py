@@ -5,6 +5,9 @@ a design change must be to keep squeal rare.
 
 - :mod:`~brakelib.studies.maps`: lambda_1 and period maps over two brake parameters,
   and the simulated chaos onsets read off them (Figure 11);
+- :mod:`~brakelib.studies.verdict`: the motion at a point read from its spectrum and
+  its section, and one statement per brake reconciling it with the criteria;
+- :mod:`~brakelib.studies.contact`: the paper's bilateral contact against one that can open;
 - :mod:`~brakelib.studies.scatter`: the scatter description (TOML), validation and
   sampling (scrambled Sobol QMC or Monte Carlo, Gaussian copula for correlations);
 - :mod:`~brakelib.studies.occurrence`: occurrence estimates with Wilson intervals and

@@ -16,7 +16,7 @@ This module runs the same brake both ways and compares what the book concludes:
   model at two tolerances (``rtol`` and ``rtol / fine_factor``; their agreement in
   the combined standard errors of :func:`brakelib.dynamics.lyapunov.check_bound` is
   the convergence statement) and the motion read from spectrum and section together
-  (:func:`brakelib.book.verdict.motion_at`); a conclusion *survives* when both contact
+  (:func:`brakelib.studies.verdict.motion_at`); a conclusion *survives* when both contact
   models show the same kind of motion.
 
 Why two tolerances and not ``check=True``: the library's check reruns at rtol / 100,
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brakelib.book.verdict import Motion, motion_at
+from brakelib.studies.verdict import Motion, motion_at
 from brakelib.dynamics import lyapunov
 from brakelib.dynamics.system import Periods
 from brakelib.model.equations import simulate

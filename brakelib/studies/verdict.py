@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brakelib.book import paper
 from brakelib.dynamics import poincare
 from brakelib.dynamics.bifurcation import estimate_period
 from brakelib.model import equations, presets
@@ -169,11 +168,11 @@ def reconcile(mu_s: float, mu_crit: float | None, equation: str | None, motion: 
 
 def section_plane(params) -> float:
     """The section plane y_b, m: the paper's (0.6 m fundamental, 0 real) for the paper's
-    brakes (:func:`brakelib.book.paper.is_paper_brake`), else the plane through the
+    brakes (:func:`brakelib.model.presets.is_paper_brake`), else the plane through the
     brake's static equilibrium, as :mod:`brakelib.studies.maps` takes it: a kHz brake
     whose motion is microns never reaches y_b = 0.6 m, and its section was empty."""
     for name in ("fundamental", "real"):
-        if paper.is_paper_brake(params, name):
+        if presets.is_paper_brake(params, name):
             return float(presets.preset_default(presets.preset(name), "plane_y_b"))
     return float(equations.equilibrium(params).y[1])
 
