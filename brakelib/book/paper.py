@@ -126,10 +126,3 @@ def not_paper_banner(params: Params, name: str):
                 f"{html.escape(describe(params, name))} (changed: {html.escape(changed)}). The paper's "
                 "values, the claims and the reproduction status are omitted; every number, label "
                 "and sentence below is computed for these parameters.</div>")
-
-
-def glue_paper() -> None:
-    """Glue every paper value as ``paper_<key>`` (formatted), for a chapter's prose."""
-    from brakelib.book.report import glue_values
-
-    glue_values({f"paper_{k}": v[0] for k, v in PAPER.items()})

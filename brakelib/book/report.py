@@ -183,6 +183,12 @@ def glue_values(values: dict[str, Any], digits: int = 3) -> None:
         glue(k, fmt(v, digits), display=False)
 
 
+def glue_paper() -> None:
+    """Glue every paper value of :data:`brakelib.book.paper.PAPER` as ``paper_<key>``
+    (formatted by :func:`fmt`), for a chapter's prose."""
+    glue_values({f"paper_{k}": v[0] for k, v in PAPER.items()})
+
+
 
 def glued_outputs(path) -> dict[str, dict]:
     """Every output a notebook glued (myst-nb ``glue``), by name: its ``data`` mapping,

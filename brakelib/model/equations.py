@@ -28,6 +28,8 @@ from numba import njit
 from brakelib.dynamics import integrate as _int
 from brakelib.model.families import brake_family
 from brakelib.model.friction import dmu_kernel, mu_kernel
+from brakelib.model.params import (I_AL, I_BE, I_CA, I_CB, I_CT, I_DA, I_KA, I_KB, I_KH, I_MA, I_MB, I_MUK,  # noqa: F401
+                                   I_MUS, I_N, I_ST, I_UNI, I_V, I_Z0, NPAR, pack)
 from brakelib.model.presets import Params, preset_default
 
 _self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attributes
@@ -38,23 +40,6 @@ __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Lin
            "RTOL"]
 
 NSTATE = 4
-# Layout of the packed parameter vector used by the kernels.
-(I_MA, I_MB, I_KA, I_KB, I_CA, I_CB, I_KH, I_ST, I_CT, I_DA, I_MUS, I_MUK, I_AL, I_BE, I_N, I_V,
- I_Z0, I_UNI) = range(18)
-NPAR = 18
-
-
-def pack(params: Params) -> np.ndarray:
-    """The float64 parameter vector the compiled kernels read."""
-    p = np.empty(NPAR)
-    p[I_MA], p[I_MB], p[I_KA], p[I_KB] = params.m_a, params.m_b, params.k_a, params.k_b
-    p[I_CA], p[I_CB], p[I_KH] = params.c_a, params.c_b, params.k_H
-    p[I_ST], p[I_CT] = math.sin(params.theta), math.cos(params.theta)
-    p[I_DA], p[I_MUS], p[I_MUK] = params.delta_a, params.mu_s, params.mu_k
-    p[I_AL], p[I_BE], p[I_N], p[I_V] = params.alpha_mu, params.beta_mu, params.N, params.V
-    p[I_Z0] = math.sin(params.theta_A)
-    p[I_UNI] = 1.0 if params.unilateral else 0.0
-    return p
 
 
 # error_model="numpy": the divisions (by V, m_a, m_b > 0, validated in Params) cannot

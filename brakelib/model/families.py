@@ -18,7 +18,7 @@ from __future__ import annotations
 from functools import partial
 
 from brakelib.dynamics.system import ParameterFamily
-from brakelib.model.params import FIELDS, Params
+from brakelib.model.params import FIELDS, Params, pack
 
 __all__ = ["NAMED", "set_parameter", "brake_family"]
 
@@ -65,8 +65,6 @@ def set_parameter(params: Params, name: str, value: float) -> Params:
 
 
 def _p_at(params: Params, name: str, value: float):
-    from brakelib.model.equations import pack
-
     return pack(set_parameter(params, name, float(value)))
 
 

@@ -15,7 +15,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["FIELDS", "FieldInfo", "Params", "PressureModel", "DEFAULT_PRESSURE_MODEL"]
+import numpy as np
+
+__all__ = ["FIELDS", "FieldInfo", "Params", "PressureModel", "DEFAULT_PRESSURE_MODEL", "pack", "NPAR"]
 
 
 @dataclass(frozen=True)
@@ -272,3 +274,22 @@ def _fields_doc() -> str:
 
 if Params.__doc__:  # None under python -OO
     Params.__doc__ = Params.__doc__.replace("{fields}", _fields_doc())
+
+
+# Layout of the packed parameter vector the compiled kernels read (brakelib.model.equations).
+(I_MA, I_MB, I_KA, I_KB, I_CA, I_CB, I_KH, I_ST, I_CT, I_DA, I_MUS, I_MUK, I_AL, I_BE, I_N, I_V,
+ I_Z0, I_UNI) = range(18)
+NPAR = 18
+
+
+def pack(params: Params) -> np.ndarray:
+    """The float64 parameter vector the compiled kernels read."""
+    p = np.empty(NPAR)
+    p[I_MA], p[I_MB], p[I_KA], p[I_KB] = params.m_a, params.m_b, params.k_a, params.k_b
+    p[I_CA], p[I_CB], p[I_KH] = params.c_a, params.c_b, params.k_H
+    p[I_ST], p[I_CT] = math.sin(params.theta), math.cos(params.theta)
+    p[I_DA], p[I_MUS], p[I_MUK] = params.delta_a, params.mu_s, params.mu_k
+    p[I_AL], p[I_BE], p[I_N], p[I_V] = params.alpha_mu, params.beta_mu, params.N, params.V
+    p[I_Z0] = math.sin(params.theta_A)
+    p[I_UNI] = 1.0 if params.unilateral else 0.0
+    return p
