@@ -13,7 +13,7 @@ import pytest
 
 from brakelib.book import results
 from brakelib.book.paper import PAPER
-from brakelib.book.report import claim_rows, fmt, glued_outputs
+from brakelib.book.report import claim_rows, claims_page, fmt
 from brakelib.book.results import (REGISTRY, agrees_at_printed_precision, format_uncertain, stored_records,
                                    text)
 
@@ -128,8 +128,7 @@ def test_every_quantity_is_recorded_by_its_home_notebook():
 
 def _claim_ours(notebook: Path) -> dict[str, str]:
     """Claim description -> the "ours" cell of the claim table a notebook glued."""
-    page = glued_outputs(notebook).get("claims", {}).get("application/papermill.record/text/html", "")
-    return {r["claim"]: r["ours"] for r in claim_rows("".join(page) if isinstance(page, list) else page)}
+    return {r["claim"]: r["ours"] for r in claim_rows(claims_page(notebook))}
 
 
 def test_a_claims_ours_column_is_its_registered_quantity():

@@ -189,7 +189,6 @@ def glue_paper() -> None:
     glue_values({f"paper_{k}": v[0] for k, v in PAPER.items()})
 
 
-
 def glued_outputs(path) -> dict[str, dict]:
     """Every output a notebook glued (myst-nb ``glue``), by name: its ``data`` mapping,
     read from the stored notebook in one pass."""
@@ -216,15 +215,17 @@ def claim_rows(page: str) -> list[dict[str, str]]:
     return rows
 
 
+def claims_page(path) -> str:
+    """The HTML of the claim table a notebook glued (``claims``), read from its stored
+    outputs; "" when it glued none."""
+    page = glued_outputs(path).get("claims", {}).get("application/papermill.record/text/html", "")
+    return "".join(page) if isinstance(page, list) else page
+
+
 def notebook_claims(path) -> list[tuple[str, str]]:
     """(claim, status) of each row of the claim table a notebook glued (``claims``), read
     from its stored outputs; [] when it glued none."""
-    data = glued_outputs(path).get("claims")
-    if data is None:
-        return []
-    page = data.get("application/papermill.record/text/html", "")
-    page = "".join(page) if isinstance(page, list) else page
-    return [(r["claim"], r["status"]) for r in claim_rows(page)]
+    return [(r["claim"], r["status"]) for r in claim_rows(claims_page(path))]
 
 
 def claims_summary(notebooks) -> str:
