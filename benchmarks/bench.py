@@ -259,7 +259,6 @@ def one_spectrum(mu_s, t_total):
 def issue9_rows(quick=False):
     """Issue 9's targets: adaptive vs RK4 spectrum, lambda_1 per map point, Lorenz."""
     from brakelib.dynamics.system import Periods
-    from brakelib.dynamics.systems import LORENZ_P, lorenz_jac, lorenz_rhs
 
     out = {}
     p = presets.fundamental("text").replace(mu_s=0.85)
@@ -477,7 +476,7 @@ def stiff_lines(rows, quick):
     for r in rows:
         t_o, l_o, e_o, steps = r["ours"]
         t_l, l_l = r["lsoda"]
-        t_c, l_c, nf_c = r["cvode"]
+        t_c, l_c = r["cvode"]
         ratios.append(t_l / t_o)
         lines.append(
             f"| {r['label']} | {r['rtol']:g} | {r['t_total']:g} | {t_o:.3f} s, {l_o:.4g} +- {e_o:.2g} ({steps} steps) "

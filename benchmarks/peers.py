@@ -37,34 +37,30 @@ import time
 import numpy as np
 from numba import carray, cfunc, njit
 
+from brakelib import integrate as I
 from brakelib import lyapunov as L
-from brakelib import model, presets
+from brakelib import model
+from brakelib.model.params import NPAR
 
 SPROTT_LORENZ = np.array([0.9056, 0.0, -14.5723])
-_NP = model.pack(presets.fundamental()).size
 
 
 @njit(cache=True)
 def _extended(z, p, out, J):
-    """d/dt [y, v] = [f(y), J(y) v] for the brake (4 + 4)."""
-    model.rhs(z[:4], p, out[:4])
-    model.jac(z[:4], p, J)
-    for i in range(4):
-        s = 0.0
-        for j in range(4):
-            s += J[i, j] * z[4 + j]
-        out[4 + i] = s
+    """d/dt [y, v] = [f(y), J(y) v] for the brake (4 + 4): the engine's own tangent
+    derivative (:func:`brakelib.dynamics.integrate.deriv`, one vector)."""
+    I.deriv(model.rhs, model.jac, 4, 1, z, p, out, J)
 
 
 def _lsoda_rhs():
+    """The extended system as an LSODA cfunc; ``data`` = [packed parameters, 16 slots of
+    Jacobian scratch], so that an evaluation allocates nothing."""
     from numbalsoda import lsoda_sig
 
     @cfunc(lsoda_sig)
     def rhs(t, u, du, data):
-        z = carray(u, (8,))
-        out = carray(du, (8,))
-        p = carray(data, (_NP,))
-        _extended(z, p, out, np.empty((4, 4)))
+        d = carray(data, (NPAR + 16,))
+        _extended(carray(u, (8,)), d[:NPAR], carray(du, (8,)), d[NPAR:].reshape((4, 4)))
 
     return rhs
 
@@ -86,7 +82,7 @@ def stiff_peers(cases, repeats=2):
     """For each case (label, Params, t_transient s, t_total s, rtol): brakelib's
     lambda_1 (DOPRI5), LSODA's and CVODE BDF's finite-time exponent over the same
     span from the same attractor point; wall seconds (best of ``repeats``) and
-    evaluation counts where the peer reports them."""
+    brakelib's step count."""
     from numbalsoda import lsoda
     from sksundae.cvode import CVODE
 
@@ -102,10 +98,11 @@ def stiff_peers(cases, repeats=2):
         atol = ours.atol
         z0 = np.r_[y0, 1.0, 0.0, 0.0, 0.0]
         t_eval = np.array([0.0, t_al, t_al + t_to])
-        lsoda(lsoda_rhs.address, z0, t_eval[:2], data=p, rtol=rtol, atol=atol, mxstep=10 ** 9)
+        data = np.r_[p, np.zeros(16)]
+        lsoda(lsoda_rhs.address, z0, t_eval[:2], data=data, rtol=rtol, atol=atol, mxstep=10 ** 9)
 
         def run_lsoda():
-            u, ok = lsoda(lsoda_rhs.address, z0, t_eval, data=p, rtol=rtol, atol=atol, mxstep=10 ** 9)
+            u, ok = lsoda(lsoda_rhs.address, z0, t_eval, data=data, rtol=rtol, atol=atol, mxstep=10 ** 9)
             if not ok:
                 raise RuntimeError(f"LSODA failed on {label}")
             return u
@@ -127,8 +124,7 @@ def stiff_peers(cases, repeats=2):
             "label": label, "rtol": rtol, "t_total": t_to, "t_align": t_al,
             "ours": (t_ours, float(ours.exponents[0]), float(ours.stderr[0]), int(ours.steps)),
             "lsoda": (t_ls, _finite_time(u[1, 4:], u[2, 4:], t_to)),
-            "cvode": (t_cv, _finite_time(sol.y[1, 4:], sol.y[2, 4:], t_to), int(sol.nfev) if hasattr(sol, "nfev")
-                      else None),
+            "cvode": (t_cv, _finite_time(sol.y[1, 4:], sol.y[2, 4:], t_to)),
         })
     return rows
 

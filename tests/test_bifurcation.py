@@ -117,3 +117,10 @@ def test_section_drift_finds_the_cycle_approached_or_left_and_nothing_in_chaos()
     assert section_drift(np.c_[x[:-1], x[1:]]).period == 0 and estimate_period(np.c_[x[:-1], x[1:]]) == 0
     rng = np.random.default_rng(1)
     assert not any(section_drift(rng.normal(size=(64, 3))).period for _ in range(200))
+
+
+@pytest.mark.parametrize("kw,name", [({"max_period": 0}, "max_period"), ({"max_period": 2.5}, "max_period"),
+                                     ({"max_ratio": 1.0}, "max_ratio"), ({"max_ratio": float("nan")}, "max_ratio")])
+def test_section_drift_refuses_bad_settings(kw, name):
+    with pytest.raises(ValueError, match=name):
+        section_drift(np.zeros((64, 2)), **kw)

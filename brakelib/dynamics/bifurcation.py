@@ -137,6 +137,11 @@ def section_drift(points: np.ndarray, index: int | None = None, K: int = 64, tol
     Drift
         The cycle's period (0: no geometric drift) and the ratio per p crossings.
 
+    Raises
+    ------
+    ValueError
+        ``max_period`` below 1 or ``max_ratio`` not above 1 (a finite number).
+
     See Also
     --------
     estimate_period : which reads a drifting record as a transient (-2).
@@ -153,6 +158,10 @@ def section_drift(points: np.ndarray, index: int | None = None, K: int = 64, tol
     >>> section_drift(np.random.default_rng(0).uniform(size=(64, 2)), index=0).period
     0
     """
+    if not (isinstance(max_period, (int, np.integer)) and max_period >= 1):
+        raise ValueError(f"max_period={max_period!r}: must be an integer >= 1 (crossings)")
+    if not (math.isfinite(max_ratio) and max_ratio > 1.0):
+        raise ValueError(f"max_ratio={max_ratio!r}: must be a finite number > 1 (the fastest drift per cycle)")
     pts = np.asarray(points, dtype=float)
     if index is not None:
         pts = np.delete(pts, index, axis=1)
