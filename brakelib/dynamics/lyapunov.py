@@ -22,9 +22,9 @@ progress bars, give the same numbers bit for bit.
 Why an explicit pair on a stiff model (benchmarks/RESULTS.md, one run of
 ``make bench``): on state + one tangent vector, from the same attractor point over the
 same span and rtol, LSODA (ODEPACK's Adams/BDF switching, through numbalsoda with a
-compiled right-hand side) is 1.7-2.4x faster than this engine on the fundamental
+compiled right-hand side) is 1.5-2.4x faster than this engine on the fundamental
 model, whose stick band (8.5e3 1/s against a 1.43 s period) holds an explicit pair at
-its stability limit, and 1.8-1.9x slower on the real brake (1.6e5 1/s against 0.35 ms:
+its stability limit, and 1.7-2.0x slower on the real brake (1.6e5 1/s against 0.35 ms:
 only ~50 limited steps a period); CVODE BDF through its Python callback is 6-30x
 slower than either; a Rosenbrock-W method (ROS34PW2) in these kernels won 1.4-3x at
 the fundamental model's indicator tolerance only, lost wherever accuracy is needed
