@@ -68,7 +68,7 @@ JB_FLAGS ?= -W -n --keep-going
 # cells leave a core idle
 JOBS ?= 2
 
-.PHONY: help .venv venv browser auto07p notebooks refresh-notebooks html book run report bench test test-unit \
+.PHONY: help .venv venv browser auto07p warm-kernels notebooks refresh-notebooks html book run report bench test test-unit \
         test-notebooks test-browser kernels clean distclean
 
 help:
@@ -124,13 +124,19 @@ auto07p:
 # ---------------------------------------------------------------- book
 # Run the notebooks (toc order) into the build tree; figures and their data go to
 # _build/executed/book/figures/.  The committed notebooks are not touched.
-notebooks: $(STAMP)
+notebooks: $(STAMP) warm-kernels
 	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
+
+# numba's cache filled once, $(JOBS) kernels at a time, before the chapters (or the
+# tests) start: otherwise each process that needs a kernel first compiles it itself,
+# two chapters and their map workers the same kernel at once (tools/warm_kernels.py)
+warm-kernels: $(STAMP)
+	@$(PY) tools/warm_kernels.py --jobs $(JOBS)
 
 # Maintainers: re-execute the committed notebooks in place (their outputs are what
 # nbval compares against), then review and commit them; NB="real_brake suppression"
 # re-executes only those.
-refresh-notebooks: $(STAMP)
+refresh-notebooks: $(STAMP) warm-kernels
 	$(PY) tools/run_notebooks.py --in-place --jobs $(JOBS) $(foreach n,$(NB),--only $(n))
 	@echo "refresh-notebooks: review 'git diff book/' and commit the notebooks"
 
@@ -175,6 +181,7 @@ bench: $(BENCH_STAMP)
 # failed.  pytest's exit code 5 (nothing collected) counts as success.
 test: $(STAMP) browser auto07p
 	@t0=$$(date +%s); failed=""; \
+	$(MAKE) --no-print-directory warm-kernels || echo "warm-kernels: failed: each test compiles its kernels itself"; \
 	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
 	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
 	if $(MAKE) --no-print-directory html; then \

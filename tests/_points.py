@@ -39,3 +39,20 @@ def dies_at(a, b):
     if a == 3:
         os._exit(7)
     return wave(a, b)
+
+
+WARMED = {"by": None}
+
+
+def warm_here():
+    """A sweep warm-up: marks this process (a forked worker inherits the mark)."""
+    WARMED["by"] = os.getpid()
+
+
+def warm_fails():
+    raise RuntimeError("warm-up failed")
+
+
+def warmed_by(a, b):
+    """The pid that ran the warm-up in this process's memory, and this process's pid."""
+    return {"v": float(a), "k": int(b), "warmed_by": WARMED["by"], "pid": os.getpid()}

@@ -124,3 +124,9 @@ def test_section_drift_finds_the_cycle_approached_or_left_and_nothing_in_chaos()
 def test_section_drift_refuses_bad_settings(kw, name):
     with pytest.raises(ValueError, match=name):
         section_drift(np.zeros((64, 2)), **kw)
+
+
+@pytest.mark.parametrize("kw, needle", [(dict(K=1), "K=1"), (dict(K=2.5), "K=2.5"), (dict(tol=0.0), "tol=0.0")])
+def test_estimate_period_rejects_a_record_length_without_a_period(kw, needle):
+    with pytest.raises(ValueError, match=needle):
+        estimate_period(np.ones((8, 2)), index=0, **kw)

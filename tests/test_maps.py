@@ -98,3 +98,10 @@ def test_map_figure_leaves_unbounded_and_failed_points_grey():
     assert arr.mask.tolist() == [[False, False, True], [True, False, False]]
     assert mesh.norm.vmax == 5.0  # the colour scale ignores the masked points
     assert mesh.cmap.get_bad()[:3] == pytest.approx((0.8, 0.8, 0.8))
+
+
+@pytest.mark.parametrize("n_points", [2, 3.0])
+def test_map_needs_four_section_points(n_points):
+    with pytest.raises(ValueError, match=f"n_points={n_points!r}: must be an integer >= 4"):
+        maps.lyapunov_map(presets.fundamental(), "theta_deg", [20.0], "mu_s", [0.8], t_transient=1.0, t_total=1.0,
+                          n_points=n_points)

@@ -126,3 +126,26 @@ def test_resection_gives_the_same_orbit_on_another_plane(brake_orbit):
     # the period and the Floquet multipliers do not depend on the section
     assert o2.period == pytest.approx(o.period, rel=1e-8)
     np.testing.assert_allclose(np.abs(o2.multipliers[:2]), np.abs(o.multipliers[:2]), rtol=1e-5)
+
+
+def test_orbit_trajectory_closes_and_agrees_with_solve_ivp(brake_orbit):
+    from scipy.integrate import solve_ivp
+
+    from brakelib.dynamics import kernels
+
+    s, o = brake_orbit
+    assert kernels.registered("sampled", s.rhs, s.jac)  # the brake's disk-cached kernel serves it
+    t, Y = O.orbit_trajectory(s, o, n_out=201)
+    scale = np.abs(o.points).max()
+    assert t[-1] == pytest.approx(o.period) and Y.shape == (201, 4)
+    np.testing.assert_allclose(Y[0], o.points[0], atol=1e-14 * scale)
+    np.testing.assert_allclose(Y[-1], o.points[0], atol=1e-7 * scale)  # one period later: back at the start
+
+    def f(_, y):
+        out = np.empty(4)
+        s.rhs(y, s.p, out)
+        return out
+
+    ref = solve_ivp(f, (0.0, o.period), o.points[0], method="DOP853", rtol=1e-11, atol=1e-12 * scale,
+                    t_eval=t[[50, 100, 150]])
+    np.testing.assert_allclose(Y[[50, 100, 150]], ref.y.T, atol=1e-7 * scale)

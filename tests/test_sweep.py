@@ -65,3 +65,32 @@ def test_bad_backend():
 
 def _square_sum(a, b):
     return {"s": a * a + b, "v": np.array([a, b])}
+
+
+def test_warmup_runs_once_in_the_driver_and_forked_workers_inherit_it():
+    import os
+
+    import _points
+
+    _points.WARMED["by"] = None
+    res = sweep(_points.warmed_by, {"a": [1.0, 2.0, 3.0], "b": [0, 1]}, n_workers=2, warmup=_points.warm_here)
+    assert res.status == ["ok"] * 6
+    assert {r["warmed_by"] for r in res.results} == {os.getpid()}   # marked here, before the fork
+    assert all(r["pid"] != os.getpid() for r in res.results)        # and computed by the workers
+
+
+@pytest.mark.parametrize("kwargs", [dict(n_workers=1), dict(n_workers=2, start_method="spawn")])
+def test_warmup_not_called_where_nothing_inherits_it(kwargs):
+    import _points
+
+    _points.WARMED["by"] = None
+    res = sweep(_points.warmed_by, {"a": [1.0, 2.0], "b": [0]}, warmup=_points.warm_here, **kwargs)
+    assert res.status == ["ok"] * 2 and _points.WARMED["by"] is None
+    assert all(r["warmed_by"] is None for r in res.results)
+
+
+def test_failing_warmup_leaves_the_points_to_report():
+    import _points
+
+    res = sweep(_points.warmed_by, {"a": [1.0, 2.0], "b": [0]}, n_workers=2, warmup=_points.warm_fails)
+    assert res.status == ["ok"] * 2 and [r["v"] for r in res.results] == [1.0, 2.0]

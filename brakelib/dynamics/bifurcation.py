@@ -213,6 +213,11 @@ def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, t
     int
         The period (>= 1), 0 (aperiodic), -1 (fewer than 2 points) or -2 (transient).
 
+    Raises
+    ------
+    ValueError
+        K below 2 (one point has no period) or tol not positive.
+
     See Also
     --------
     section_drift, bifurcation_point, brakelib.dynamics.poincare.poincare_section
@@ -227,6 +232,10 @@ def estimate_period(points: np.ndarray, index: int | None = None, K: int = 64, t
     >>> estimate_period(np.ones((1, 2)))
     -1
     """
+    if not (isinstance(K, (int, np.integer)) and K >= 2):
+        raise ValueError(f"K={K!r}: must be an integer >= 2 (the last K section points are read)")
+    if not tol > 0:
+        raise ValueError(f"tol={tol!r}: must be > 0")
     pts = np.asarray(points, dtype=float)
     if pts.shape[0] < 2:
         return -1

@@ -348,6 +348,16 @@ def integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, 
     return OK, steps
 
 
+@njit(cache=_CACHE_SYSTEM_ARGS)
+def sampled_kernel(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J):
+    """:func:`integrate_sampled` from a fresh workspace (:func:`init_workspace` first):
+    the one compiled entry point of a sampled trajectory, which a model registers
+    specialised with :mod:`brakelib.dynamics.kernels` (kind "sampled") so that numba's
+    disk cache serves a fresh process. Returns (status, number of accepted steps)."""
+    init_workspace(rhs, jac, n, m, z, p, ws, J)
+    return integrate_sampled(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J)
+
+
 @njit(cache=_CACHE_SYSTEM_ARGS, inline="always")
 def advance_to(rhs, jac, n, m, z, p, t, t_end, h, method, rtol, atol, hmin, limit, max_steps, ws, J):
     """Advance z (ws[0] = dz/dt at z on entry) from time t to ``t_end`` exactly.

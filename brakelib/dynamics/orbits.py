@@ -549,10 +549,10 @@ def orbit_trajectory(system, orbit: PeriodicOrbit, n_out: int = 2000, p=None) ->
     Y = np.empty((t_out.size, n))
     y = orbit.points[0].copy()
     ws, J = _int.new_workspace(n, 0)
-    _int.init_workspace(sys_.rhs, sys_.jac, n, 0, y, pa, ws, J)
     atol = 1e-10 * max(float(np.max(np.abs(orbit.points))), 1e-300)
-    status, _ = _int.integrate_sampled(sys_.rhs, sys_.jac, n, 0, y, pa, sys_.time_scale * 1e-3, _int.DOPRI5, 1e-10,
-                                       atol, 1e-14 * sys_.time_scale, sys_.limit, t_out, Y, ws, J)
+    kern = _kernels.kernel("sampled", _int.sampled_kernel, sys_.rhs, sys_.jac, n)
+    status, _ = kern(0, y, pa, sys_.time_scale * 1e-3, _int.DOPRI5, 1e-10, atol, 1e-14 * sys_.time_scale,
+                     sys_.limit, t_out, Y, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"orbit_trajectory({sys_.label}): {_int.STATUS_MESSAGES[status]}")
     return t_out, Y

@@ -143,7 +143,8 @@ def _default_context() -> str:
 
 def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: int | None = None,
           progress: bool = False, start_method: str | None = None, *, only: Iterable[int] | None = None,
-          on_outcome: Callable[[Outcome], None] | None = None, max_tries: int = 3) -> SweepResult:
+          on_outcome: Callable[[Outcome], None] | None = None, max_tries: int = 3,
+          warmup: Callable[[], object] | None = None) -> SweepResult:
     """Evaluate ``func`` at every grid point (or at the indices ``only``).
 
     Results keep the grid order; a point that raises is recorded as failed with its
@@ -177,6 +178,13 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
     max_tries : int
         How many times a point may lose its worker before it is recorded as failed
         (local pool; on Dask, the scheduler's ``allowed-failures``), >= 1.
+    warmup : callable, optional
+        Called once with no arguments in this process before a local pool of forked
+        workers starts, e.g. a short run of ``func`` that compiles its numba kernels:
+        every worker then inherits them instead of compiling (or loading) them itself,
+        which on a cold cache costs each worker the whole compile time at once. An
+        exception it raises is ignored (the points report their own errors). Not
+        called for a serial, spawned or Dask sweep.
 
     Returns
     -------
@@ -230,7 +238,7 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
 
     try:
         if backend == "local":
-            _local(call, jobs, n_workers, record, start_method, int(max_tries))
+            _local(call, jobs, n_workers, record, start_method, int(max_tries), warmup)
         else:
             _dask(call, jobs, client, n_workers, record)
     finally:
@@ -240,14 +248,20 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
                        messages=messages, computed=len(jobs), seconds=time.perf_counter() - t0)
 
 
-def _local(call, jobs, n_workers, record, start_method, max_tries):
+def _local(call, jobs, n_workers, record, start_method, max_tries, warmup=None):
     n = (os.cpu_count() or 1) if n_workers is None else int(n_workers)
     n = min(n, max(len(jobs), 1))
     if n <= 1:
         for job in jobs:
             record(call(job))
         return
-    _Pool(call, mp.get_context(start_method or _default_context()), n, max_tries).run(jobs, record)
+    method = start_method or _default_context()
+    if warmup is not None and method == "fork":
+        try:
+            warmup()
+        except Exception:  # the points themselves report what is wrong
+            pass
+    _Pool(call, mp.get_context(method), n, max_tries).run(jobs, record)
 
 
 def _worker_main(call, conn) -> None:

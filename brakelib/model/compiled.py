@@ -11,6 +11,7 @@ from __future__ import annotations
 from numba import njit, prange
 
 from brakelib.dynamics import kernels
+from brakelib.dynamics.integrate import sampled_kernel
 from brakelib.dynamics.lyapunov import batch_point, lyapunov_kernel, transient_kernel
 from brakelib.dynamics.orbits import section_flow_kernel
 from brakelib.dynamics.poincare import poincare_kernel
@@ -59,8 +60,16 @@ def brake_section_flow_kernel(m, z, p, h, method, rtol, atol, hmin, limit, t_max
                                direction, n_cross, ws, J, ext)
 
 
+@njit(cache=True)
+def brake_sampled_kernel(m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J):
+    """:func:`brakelib.dynamics.integrate.sampled_kernel` for eqs. (1)-(5): every sampled
+    trajectory (:func:`brakelib.model.simulate`, :func:`brakelib.dynamics.orbits.orbit_trajectory`)."""
+    return sampled_kernel(_eq.rhs, _eq.jac, 4, m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_out, ws, J)
+
+
 kernels.register("lyapunov", _eq.rhs, _eq.jac, brake_lyapunov_kernel)
 kernels.register("lyapunov_transient", _eq.rhs, _eq.jac, brake_transient_kernel)
 kernels.register("lyapunov_batch", _eq.rhs, _eq.jac, brake_lyapunov_batch_kernel)
 kernels.register("poincare", _eq.rhs, _eq.jac, brake_poincare_kernel)
 kernels.register("section_flow", _eq.rhs, _eq.jac, brake_section_flow_kernel)
+kernels.register("sampled", _eq.rhs, _eq.jac, brake_sampled_kernel)

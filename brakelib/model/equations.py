@@ -18,7 +18,6 @@ about it, and :func:`simulate`, the reader-level trajectory call.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass
 from functools import partial
 
@@ -26,13 +25,13 @@ import numpy as np
 from numba import njit
 
 from brakelib.dynamics import integrate as _int
+from brakelib.dynamics import kernels as _kernels
 from brakelib.model.families import brake_family
 from brakelib.model.friction import dmu_kernel, mu_kernel
 from brakelib.model.params import (I_AL, I_BE, I_CA, I_CB, I_CT, I_DA, I_KA, I_KB, I_KH, I_MA, I_MB, I_MUK,  # noqa: F401
                                    I_MUS, I_N, I_ST, I_UNI, I_V, I_Z0, NPAR, pack)
 from brakelib.model.presets import Params, preset_default
 
-_self = sys.modules[__name__]  # lets cached kernels name rhs/jac as module attributes
 
 __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
            "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
@@ -348,15 +347,6 @@ def blowup_limit(params: Params) -> float:
     return BLOWUP_FACTOR * state_scale(params)
 
 
-@njit(cache=True)
-def _simulate_kernel(y, p, h, method, rtol, atol, hmin, limit, t_out, Y, ws, J):
-    """:func:`brakelib.integrate.integrate_sampled` for this model, with rhs/jac as
-    globals so that numba's disk cache serves a fresh process."""
-    _int.init_workspace(_self.rhs, _self.jac, 4, 0, y, p, ws, J)
-    return _int.integrate_sampled(_self.rhs, _self.jac, 4, 0, y, p, h, method, rtol, atol, hmin, limit, t_out, Y,
-                                  ws, J)
-
-
 @dataclass(frozen=True)
 class Simulation:
     """A trajectory of eqs. (1)-(5).
@@ -471,7 +461,8 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
     p = pack(params)
     ws, J = _int.new_workspace(NSTATE, 0)
     Y = np.empty((t_out.size, NSTATE))
-    status, steps = _simulate_kernel(y, p, dt, code, rtol, atol, 1e-14 * t_end, blowup_limit(params), t_out, Y, ws, J)
+    kern = _kernels.kernel("sampled", _int.sampled_kernel, rhs, jac, NSTATE)  # brakelib.model.compiled's
+    status, steps = kern(0, y, p, dt, code, rtol, atol, 1e-14 * t_end, blowup_limit(params), t_out, Y, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"simulate({params.name}, mu_s={params.mu_s}): {_int.STATUS_MESSAGES[status]}")
     zeta = sliding_ratio(params, Y[:, 2])

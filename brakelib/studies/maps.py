@@ -28,6 +28,7 @@ from brakelib.dynamics.poincare import poincare_section
 from brakelib.model.presets import Params
 from brakelib.dynamics.store import Variable, open_store, sweep_to_store
 from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, sweep
+from brakelib.dynamics.system import Periods
 
 __all__ = ["map_point", "MapPoint", "MAP_VARIABLES", "LyapunovMap", "lyapunov_map", "prediction_errors",
            "largest_error"]
@@ -191,6 +192,13 @@ class LyapunovMap:
         return float(np.min(np.diff(np.sort(self.y)))) if self.y.size > 1 else float("inf")
 
 
+def _warm_kernels(base: Params, dt: float | None, rtol: float | None) -> None:
+    """One :func:`map_point` at ``base`` over a few squeal periods: compiles (or loads)
+    the kernels of every point in the process that forks the sweep's workers."""
+    sys_ = base.as_system()
+    map_point(base, sys_.seconds(Periods(2)), sys_.seconds(Periods(4)), dt, 4, rtol)
+
+
 def _identity(base, t_transient, t_total, dt, n_points, rtol=None) -> dict:
     params = None if base is None else {f.name: getattr(base, f.name) for f in dataclasses.fields(base)}
     return {"function": f"{__name__}.map_point", "params": params,
@@ -229,7 +237,7 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
         A fixed RK4 step for every point, s, which also makes the spectrum RK4's full
         one (default: the adaptive engine, lambda_1 alone).
     n_points : int
-        Section crossings per point.
+        Section crossings per point, >= 4.
     rtol : float, optional
         The adaptive engine's relative tolerance for the section and the spectrum
         (default: each tool's own; lambda_1 at :data:`~brakelib.dynamics.lyapunov.INDICATOR_RTOL`).
@@ -251,14 +259,23 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
         status of every point, shape (len(y), len(x)); :meth:`LyapunovMap.onsets` reads
         the onsets off it.
 
+    Raises
+    ------
+    ValueError
+        ``n_points`` below 4; a bad sweep setting (see :func:`~brakelib.dynamics.sweep.sweep`).
+
     See Also
     --------
     prediction_errors : the criteria against the onsets of a map.
     """
+    if not (isinstance(n_points, (int, np.integer)) and n_points >= 4):
+        raise ValueError(f"n_points={n_points!r}: must be an integer >= 4 (the period is read off the last "
+                         "n_points // 2 section crossings)")
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
     func = partial(map_point, base, t_transient, t_total, dt, n_points, rtol)
-    kw = dict(backend=backend, client=client, n_workers=n_workers, progress=progress, on_outcome=on_outcome)
+    kw = dict(backend=backend, client=client, n_workers=n_workers, progress=progress, on_outcome=on_outcome,
+              warmup=partial(_warm_kernels, base, dt, rtol))
     if store is not None:
         sweep_to_store(func, {y_name: y, x_name: x}, store, MAP_VARIABLES,
                        _identity(base, t_transient, t_total, dt, n_points, rtol), resume=resume,
