@@ -127,9 +127,11 @@ auto07p:
 notebooks: $(STAMP) warm-kernels
 	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
 
-# numba's cache filled once, $(JOBS) kernels at a time, before the chapters (or the
-# tests) start: otherwise each process that needs a kernel first compiles it itself,
-# two chapters and their map workers the same kernel at once (tools/warm_kernels.py)
+# numba's cache filled once, $(JOBS) kernels at a time, before the chapters start:
+# otherwise each process that needs a kernel first compiles it itself, two chapters and
+# their map workers the same kernel at once (tools/warm_kernels.py). Not before the unit
+# tests: measured on a fresh clone, its 78 s saved them only 32 s (the test workers
+# compile many kernels besides the brake's, and rarely the same one at once)
 warm-kernels: $(STAMP)
 	@$(PY) tools/warm_kernels.py --jobs $(JOBS)
 
@@ -181,7 +183,6 @@ bench: $(BENCH_STAMP)
 # failed.  pytest's exit code 5 (nothing collected) counts as success.
 test: $(STAMP) browser auto07p
 	@t0=$$(date +%s); failed=""; \
-	$(MAKE) --no-print-directory warm-kernels || echo "warm-kernels: failed: each test compiles its kernels itself"; \
 	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
 	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
 	if $(MAKE) --no-print-directory html; then \
