@@ -288,6 +288,25 @@ def test_hopf_curve_matches_eigenvalue_crossings_along_theta():
         C.two_parameter_curve(base, "theta_deg", th, "mu_s", (0.05, 1.2), "XX")
 
 
+def test_period_doubling_curve_is_the_large_cycles_first_doubling():
+    """The curve follows the simulated large cycle upwards only; its value is where that
+    cycle's multiplier passes -1, found again here by a cascade started from a plain
+    simulation (the bifurcation chapter's route), and the orbit there has it."""
+    from brakelib import model
+
+    base = fundamental(theta_A="text")
+    curve = C.two_parameter_curve(base, "theta_deg", [base.theta_deg], "mu_s", (0.3, 0.9), "PD", start="orbit",
+                                  at=0.66, approach_from=0.8)
+    y = None
+    for m in (0.8, 0.76, 0.72, 0.68):
+        y = model.simulate(base.replace(mu_s=m), 100.0, n_out=2, y0=y).y[-1]
+    large = O.orbit_from_simulation(base.replace(mu_s=0.66).as_system(), "v_a", 0.0, 1, t_transient=100.0,
+                                    n_points=64, y0=y)
+    _, pds = C.period_doubling_cascade(base, "mu_s", (0.3, 0.9), large, 0.66, max_doublings=1)
+    assert curve.values[0] == pytest.approx(pds[0].value, abs=1e-6)
+    assert 0.66 < curve.values[0] < 0.9
+
+
 def test_neimark_sacker_point_has_a_complex_pair_on_the_unit_circle():
     from brakelib.model.presets import real
 

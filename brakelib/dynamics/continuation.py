@@ -1037,7 +1037,12 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
     ``param`` in ``lam_range``, each located to ``locate_tol`` (HB: by
     :func:`continue_equilibria`; the others by :func:`analyse` with
     ``max_doublings=0``). NaN where there is none in the range or the branch is
-    lost (a RuntimeError or ValueError at that outer value).
+    lost (a RuntimeError or ValueError at that outer value). A simulated cycle
+    (``start`` "orbit") is followed upwards from ``at`` for "PD" and "NS", the way
+    its cascade runs, and downwards too only for "LPC" (its fold lies below): the
+    first doubling of the large cycle is where the cycle that the simulation
+    settles on loses stability as ``param`` grows, not a doubling of the unstable
+    branch beyond its fold.
 
     Parameters
     ----------
@@ -1094,7 +1099,7 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
                 sp = [s for s in eq.special if s.type == "HB"]
             else:
                 res = analyse(b, param, lam_range, start=start, at=at, approach_from=approach_from, plane=plane,
-                              max_doublings=0, settings=settings)
+                              max_doublings=0, downwards=kind == "LPC", settings=settings)
                 sp = [s for s in res.special if s.type == kind]
         except (RuntimeError, ValueError):
             continue
@@ -1130,7 +1135,7 @@ def _reindex(sp: SpecialPoint, i: int) -> SpecialPoint:
 
 def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
             max_doublings: int = 6, y0=None, approach_from: float | None = None, approach_steps: int = 4,
-            settings: ContinuationSettings | None = None,
+            downwards: bool = True, settings: ContinuationSettings | None = None,
             progress: Callable[[str], None] | None = None) -> ContinuationResult:
     """Equilibria over ``lam_range`` with their Hopf points, then periodic orbits
     started at each Hopf point (``start`` "hopf") or from a simulated orbit at
@@ -1138,7 +1143,8 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     ``approach_from`` the simulation first visits ``approach_steps`` values from
     there to ``at``, 100 time scales each, as a brute-force sweep does, which carries
     it onto the attractor that the sweep follows, e.g. the large cycle),
-    continued both ways with their folds and period doublings, and the cascade of
+    continued both ways with their folds and period doublings (a simulated orbit
+    downwards only with ``downwards``: its folds below ``at``), and the cascade of
     period doublings followed by branch switching (at most ``max_doublings``)."""
     if start not in ("hopf", "orbit"):
         raise ValueError(f"start={start!r}: must be 'hopf' or 'orbit'")
@@ -1182,8 +1188,9 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
                                       y0=y0).final_state
         o = orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)
         starts.append((o, v, 1))
-        say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
-        add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st))
+        if downwards:
+            say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
+            add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st))
     for o, lam, d in starts:
         say(f"following the cycle from {param} = {lam:.8g} and its period doublings")
         brs, pds = period_doubling_cascade(base, param, (lo, hi), o, lam, max_doublings=max_doublings,
