@@ -127,11 +127,11 @@ auto07p:
 notebooks: $(STAMP) warm-kernels
 	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
 
-# numba's cache filled once, $(JOBS) kernels at a time, before the chapters start:
-# otherwise each process that needs a kernel first compiles it itself, two chapters and
-# their map workers the same kernel at once (tools/warm_kernels.py). Not before the unit
-# tests: measured on a fresh clone, its 78 s saved them only 32 s (the test workers
-# compile many kernels besides the brake's, and rarely the same one at once)
+# numba's cache filled once, $(JOBS) kernels at a time, before the chapters and the unit
+# tests start: otherwise each process that needs a kernel first compiles it itself, two
+# chapters and their map workers (or the two test workers) the same kernel at once
+# (tools/warm_kernels.py). Measured on 2 cores from an empty cache: the unit tests took
+# 769 s alone, 78 + 516 s after it.
 warm-kernels: $(STAMP)
 	@$(PY) tools/warm_kernels.py --jobs $(JOBS)
 
@@ -183,6 +183,7 @@ bench: $(BENCH_STAMP)
 # failed.  pytest's exit code 5 (nothing collected) counts as success.
 test: $(STAMP) browser auto07p
 	@t0=$$(date +%s); failed=""; \
+	$(MAKE) --no-print-directory warm-kernels || echo "warm-kernels: failed: each test compiles its kernels itself"; \
 	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
 	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
 	if $(MAKE) --no-print-directory html; then \
@@ -207,7 +208,9 @@ test-notebooks: $(STAMP)
 	  -n $(JOBS) --dist loadscope $$nbs || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "test-notebooks: nothing collected"; rc=0; fi; exit $$rc
 
-# the built book's pages, then the `brakelib explore` page (a server of its own)
+# the built book's pages, then the `brakelib explore` page (a server of its own); in one
+# process: shared among two pytest-xdist workers, each with its own Chromium, they took
+# 294 s instead of 135 s on 2 cores, and a page load timed out
 test-browser: $(STAMP)
 	@echo "=== browser: pytest tests/test_browser.py tests/test_explore_browser.py"
 	@rc=0; $(PY) -m pytest tests/test_browser.py tests/test_explore_browser.py -m browser -rs || rc=$$?; \
