@@ -10,7 +10,8 @@ forks two workers, so the Lyapunov kernel (about a minute to compile) was compil
 two to four times at once, on two cores (measured: 125 and 130 s in two map workers
 side by side, the Poincare kernel three times). Here each kernel is compiled by one
 process, the kernels spread over ``--jobs`` processes, and everything after loads
-them from the cache (about 0.1 s each). With a warm cache this takes a few seconds.
+them from the cache. With a warm cache every task together took 8 s (in one process,
+imports included).
 
 Each task calls a public entry point on a few squeal periods, so the kernels are
 compiled for exactly the argument types the library passes. The cache directory is

@@ -461,7 +461,8 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
     p = pack(params)
     ws, J = _int.new_workspace(NSTATE, 0)
     Y = np.empty((t_out.size, NSTATE))
-    kern = _kernels.kernel("sampled", _int.sampled_kernel, rhs, jac, NSTATE)  # brakelib.model.compiled's
+    # the disk-cached kernel that brakelib.model.compiled registers for rhs/jac
+    kern = _kernels.kernel("sampled", _int.sampled_kernel, rhs, jac, NSTATE)
     status, steps = kern(0, y, p, dt, code, rtol, atol, 1e-14 * t_end, blowup_limit(params), t_out, Y, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"simulate({params.name}, mu_s={params.mu_s}): {_int.STATUS_MESSAGES[status]}")
