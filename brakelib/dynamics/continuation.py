@@ -437,7 +437,9 @@ class _Engine:
             # test functions between the last point and this one
             ta, tb = self.pb.tests(pts[-1]), self.pb.tests(bp)
             for name in ta:
-                if np.sign(ta[name]) != np.sign(tb[name]) and ta[name] != 0.0:
+                # a test that is undefined (NaN) at either end is not crossed here
+                if np.isfinite(ta[name]) and np.isfinite(tb[name]) and ta[name] != 0.0 and \
+                        np.sign(ta[name]) != np.sign(tb[name]):
                     sp = self.locate(name, ws[-1], ts[-1], w_new, kind, index)
                     dup = sp is not None and any(o.type == sp.type and abs(o.value - sp.value) <= max(
                         10 * self.st.locate_tol, 2 * o.accuracy) for o in special)
@@ -464,6 +466,13 @@ class _Engine:
             ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 6 else max(ds * 0.7, st.ds_min)
         return pts, special, stop, ws, ts
 
+    def gap(self, a: BranchPoint, b: BranchPoint) -> float:
+        """Width of a location bracket: in the parameter, or as the problem measures it
+        (a curve in two parameters: in both)."""
+        if hasattr(self.pb, "gap"):
+            return self.pb.gap(a, b)
+        return abs(a.value - b.value)
+
     def locate(self, name, wa, ta, wb, kind, index):
         """Illinois regula falsi on the arclength between wa and wb (module doc)."""
         sb = float(ta @ (wb - wa))
@@ -487,7 +496,7 @@ class _Engine:
         side = 0
         best = A
         for _ in range(60):
-            if abs(A[1].value - B[1].value) < self.st.locate_tol or abs(sb - sa) < 1e-14:
+            if self.gap(A[1], B[1]) < self.st.locate_tol or abs(sb - sa) < 1e-14:
                 break
             sm = (sa * fb - sb * fa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
             if not sa < sm < sb:
@@ -506,7 +515,7 @@ class _Engine:
                     fa *= 0.5
                 side = 1
         best = A if abs(A[0]) < abs(B[0]) else B
-        acc = abs(A[1].value - B[1].value)
+        acc = self.gap(A[1], B[1])
         bp, w, Js = best[1], best[2], best[3]
         return self.classify(name, bp, w, Js, acc, index)
 

@@ -160,3 +160,81 @@ def bautin_system(mu=-0.1, beta=1.0, omega=1.0):
     return System(rhs=bautin_rhs, jac=bautin_jac, p=np.array([mu, beta, omega], dtype=float),
                   y0=np.array([0.9, 0.0]), dt=2e-3, time_scale=2 * np.pi / abs(omega), limit=1e6,
                   state_names=("x", "y"), equilibrium=np.zeros(2), label="Bautin")
+
+
+# -- normal forms of codimension-two points of equilibria (brakelib.dynamics.hopf_curve)
+
+@njit(cache=True)
+def bogdanov_takens_rhs(y, p, out):
+    """Bogdanov-Takens normal form, p = [b1, b2]: x' = y, y' = b1 + b2 x + x^2 - x y
+    (Kuznetsov 2004, sec. 8.4, s = -1). On the equilibrium x = 0 (b1 = 0) the
+    Jacobian [[0, 1], [b2, 0]] has eigenvalues +-sqrt(b2): the Hopf curve is b1 = 0,
+    b2 < 0 (omega^2 = -b2), the neutral-saddle curve b1 = 0, b2 > 0, and they meet in
+    the Bogdanov-Takens point (0, 0)."""
+    out[0] = y[1]
+    out[1] = p[0] + p[1] * y[0] + y[0] * y[0] - y[0] * y[1]
+
+
+@njit(cache=True)
+def bogdanov_takens_jac(y, p, J):
+    J[0, 0] = 0.0
+    J[0, 1] = 1.0
+    J[1, 0] = p[1] + 2.0 * y[0] - y[1]
+    J[1, 1] = -y[0]
+
+
+@njit(cache=True)
+def fold_hopf_rhs(y, p, out):
+    """Fold-Hopf (zero-Hopf) normal form, truncated, p = [b1, b2, omega]: in
+    (xi, u + i v), xi' = b1 + xi^2 + u^2 + v^2, (u + i v)' = (b2 + xi + i omega) (u + i v)
+    (Kuznetsov 2004, sec. 8.5, s = theta = 1, vartheta = 0). Equilibria xi = +-sqrt(-b1),
+    u = v = 0, with eigenvalues 2 xi and b2 + xi +- i omega: the Hopf curve is
+    b2 = -xi, i.e. b1 = -b2^2, and the real eigenvalue 2 xi vanishes where it meets
+    the fold b1 = 0, at the zero-Hopf point (0, 0)."""
+    r2 = y[1] * y[1] + y[2] * y[2]
+    g = p[1] + y[0]
+    out[0] = p[0] + y[0] * y[0] + r2
+    out[1] = g * y[1] - p[2] * y[2]
+    out[2] = p[2] * y[1] + g * y[2]
+
+
+@njit(cache=True)
+def fold_hopf_jac(y, p, J):
+    g = p[1] + y[0]
+    J[0, 0] = 2.0 * y[0]
+    J[0, 1] = 2.0 * y[1]
+    J[0, 2] = 2.0 * y[2]
+    J[1, 0] = y[1]
+    J[1, 1] = g
+    J[1, 2] = -p[2]
+    J[2, 0] = y[2]
+    J[2, 1] = p[2]
+    J[2, 2] = g
+
+
+def bogdanov_takens(b1=-0.5, b2=-1.0):
+    """The Bogdanov-Takens normal form as a :class:`brakelib.dynamics.system.System`,
+    started on the equilibrium branch x = (-b2 - sqrt(b2^2 - 4 b1)) / 2 (the one
+    through x = 0 at b1 = 0 for b2 < 0)."""
+    from brakelib.dynamics.system import System
+
+    disc = b2 * b2 - 4.0 * b1
+    if not disc >= 0:
+        raise ValueError(f"b1={b1!r}, b2={b2!r}: no equilibrium (needs b2^2 >= 4 b1)")
+    x = (-b2 - np.sqrt(disc)) / 2.0
+    return System(rhs=bogdanov_takens_rhs, jac=bogdanov_takens_jac, p=np.array([b1, b2], dtype=float),
+                  y0=np.array([x, 0.0]), dt=1e-2, time_scale=2 * np.pi, limit=1e6, state_names=("x", "y"),
+                  equilibrium=np.array([x, 0.0]), label="Bogdanov-Takens")
+
+
+def fold_hopf(b1=-0.5, b2=0.5, omega=1.0):
+    """The truncated fold-Hopf normal form as a :class:`brakelib.dynamics.system.System`,
+    started on the equilibrium xi = -sqrt(-b1), u = v = 0 (b1 < 0)."""
+    from brakelib.dynamics.system import System
+
+    if not b1 < 0:
+        raise ValueError(f"b1={b1!r}: must be < 0 (no equilibrium otherwise)")
+    xi = -np.sqrt(-b1)
+    return System(rhs=fold_hopf_rhs, jac=fold_hopf_jac, p=np.array([b1, b2, omega], dtype=float),
+                  y0=np.array([xi, 0.0, 0.0]), dt=1e-2, time_scale=2 * np.pi / abs(omega), limit=1e6,
+                  state_names=("xi", "u", "v"), equilibrium=np.array([xi, 0.0, 0.0]), label="fold-Hopf")
