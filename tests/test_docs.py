@@ -50,6 +50,8 @@ ENTRY_POINTS = [
     "brakelib.dynamics.continuation.hopf_orbit",
     "brakelib.dynamics.continuation.period_doubling_cascade",
     "brakelib.dynamics.continuation.two_parameter_curve",
+    "brakelib.dynamics.hopf_curve.continue_hopf_curve",
+    "brakelib.dynamics.hopf_curve.bialternate",
     "brakelib.dynamics.continuation.feigenbaum_ratios",
     "brakelib.dynamics.zero_one.zero_one_test",
     "brakelib.dynamics.zero_one.dominant_period",

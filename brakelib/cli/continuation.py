@@ -10,13 +10,59 @@ import sys
 from . import UsageError, add_param_options, emit, params_from_args
 
 
+def _range(flag, r) -> tuple[float, float]:
+    a, b = r
+    if not (math.isfinite(a) and math.isfinite(b)) or a >= b:
+        raise UsageError(f"{flag} {a:g} {b:g}: must be two finite values A < B")
+    return a, b
+
+
+def _curve(args, prm):
+    """``--curve HB``: the Hopf curve in (--param, --param2) and its codimension-two points."""
+    from brakelib.dynamics.hopf_curve import continue_hopf_curve
+
+    if args.param2 is None or args.range2 is None:
+        raise UsageError("--curve HB: needs --param2 NAME and --range2 C D (the second parameter and its range)")
+    a, b = _range("--range", args.range)
+    c, d = _range("--range2", args.range2)
+
+    def progress(msg):
+        if not args.json:
+            print(msg, file=sys.stderr, flush=True)
+
+    try:
+        curve = continue_hopf_curve(prm, args.param, (a, b), args.param2, (c, d), progress=progress)
+    except (ValueError, RuntimeError) as e:
+        raise UsageError(str(e)) from None
+    payload = {"curve": "HB", "param": args.param, "param2": args.param2, **curve.as_dict(),
+               "params": prm.as_dict()}
+
+    def text():
+        lines = [f"Hopf curve in ({args.param}, {args.param2}) over [{a:g}, {b:g}] x [{c:g}, {d:g}] ({prm.name}): "
+                 f"{len(curve.points)} points, ends: {curve.stop[0]}, {curve.stop[1]}",
+                 f"{args.param2:>12} {args.param:>12} {'f (Hz)':>10} {'l1':>11}"]
+        for p in curve.points:
+            f = p.omega / (2 * math.pi)  # nan on a neutral-saddle stretch
+            lines.append(f"{p.b:12.6g} {p.a:12.6g} {f:10.5g} {p.l1:11.4g}")
+        if not curve.special:
+            lines.append("codimension-two points: none in the range")
+        for sp in curve.special:
+            lines.append(f"{sp.type} ({sp.name}): {args.param} = {sp.a:.9g}, {args.param2} = {sp.b:.9g} "
+                         f"+- {sp.accuracy:.1e}")
+        return "\n".join(lines)
+
+    emit(args, payload, text)
+
+
 def _continue(args):
     from brakelib.dynamics import continuation as C
 
     prm = params_from_args(args)
-    a, b = args.range
-    if not (math.isfinite(a) and math.isfinite(b)) or a >= b:
-        raise UsageError(f"--range {a:g} {b:g}: must be two finite values A < B")
+    if args.curve is not None:
+        return _curve(args, prm)
+    if args.param2 is not None or args.range2 is not None:
+        raise UsageError("--param2/--range2: only with --curve HB (a curve in two parameters)")
+    a, b = _range("--range", args.range)
     if args.max_doublings < 0 or args.max_doublings > 10:
         raise UsageError(f"--max-doublings={args.max_doublings}: must be in 0..10")
     at = args.at if args.at is not None else a
@@ -79,4 +125,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--normal-forms", action="store_true",
                    help="the normal-form coefficient and criticality of each LPC, PD and NS point "
                         "(brakelib.dynamics.normal_forms; ~1-2%% more time)")
+    p.add_argument("--curve", choices=("HB",), default=None,
+                   help="continue the Hopf curve in two parameters (--param, --param2) as a curve, with its "
+                        "Bogdanov-Takens, Bautin, zero-Hopf and double-Hopf points (brakelib.dynamics.hopf_curve)")
+    p.add_argument("--param2", default=None, help="with --curve: the second parameter (e.g. theta_deg or p)")
+    p.add_argument("--range2", nargs=2, type=float, default=None, metavar=("C", "D"),
+                   help="with --curve: its range, containing its base value")
     p.set_defaults(func=_continue)
