@@ -811,6 +811,28 @@ def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title
     return fig
 
 
+def hopf_curve_l1(curves, titles):
+    """The first Lyapunov coefficient l1 along Hopf curves continued as curves
+    (:class:`~brakelib.dynamics.hopf_curve.HopfCurve`), one panel per curve against its
+    second parameter, with the zero line (a Bautin point, where the Hopf point turns
+    subcritical, lies on it) and each codimension-two point found marked and named. l1
+    has Kuznetsov's normalisation (<q, q> = 1 in the state's units): its sign, not its
+    size, is what compares between brakes."""
+    fig, axes = plt.subplots(1, len(curves), figsize=(3.4 * len(curves), 3.6), squeeze=False)
+    for ax, c, title in zip(axes[0], curves, titles):
+        ax.axhline(0.0, color="0.6", lw=0.8, label=r"$l_1 = 0$ (Bautin point)")
+        ax.plot(c.b, c.l1, "-", color="C0", label=r"$l_1$ along the Hopf curve")
+        for sp in c.special:
+            ax.plot(sp.b, 0.0 if math.isnan(sp.l1) else sp.l1, "k*", ms=9, label=f"{sp.type}: {sp.name}")
+        ax.set_xlabel(label(c.params[1]))
+        ax.set_ylabel(r"first Lyapunov coefficient $l_1$ (sign: criticality)")
+        ax.set_title(title)
+    fig.tight_layout()
+    for ax in axes[0]:
+        legend(ax, "below")
+    return fig
+
+
 def lambda1_neighbourhood(x, y, lambda1, chaotic, marks=(), xlabel: str = "c_b", ylabel: str = "damping",
                           title: str = ""):
     """lambda_1 (1/s) over a fine two-parameter grid (``lambda1``, ``chaotic``: shape
