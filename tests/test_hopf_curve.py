@@ -134,3 +134,11 @@ def test_cli_curve_refuses_incomplete_options(capsys):
     assert main(["continue", "--param", "mu_s", "--range", "0.2", "0.8", "--curve", "HB", "--param2", "p",
                  "--range2", "40", "20"]) == 2
     assert "--range2" in capsys.readouterr().err
+
+
+def test_double_hopf_point_where_the_second_pair_crosses():
+    c = continue_hopf_curve(systems.double_hopf(a=-0.5, b=-0.5), 0, (-1.0, 1.0), 1, (-1.0, 1.0))
+    assert np.max(np.abs(c.a)) < 1e-12  # the first pair's Hopf curve a = 0
+    assert np.allclose(c.omega, 1.0, atol=1e-9)
+    assert [s.type for s in c.special] == ["HH"]
+    assert abs(c.special[0].b) < 1e-8

@@ -343,11 +343,15 @@ class _Engine:
     def unw(self, w):
         return w[:-1] * self.su, w[-1] * self.sl
 
-    def row_scale(self, J):
+    def row_scale(self, J, Jl):
         """Residual scale per row: the state scale for orbits (residuals are states),
-        |J| su for equilibria (residuals are rates: what a change of size su makes)."""
+        |J| su for equilibria (residuals are rates: what a change of size su makes),
+        |J| su + |J_lambda| sl where the problem asks for it (``parameter_scaled``: a
+        row that the parameter alone moves, as the Hopf condition of a curve can)."""
         if getattr(self.pb, "rate_residual", False):
             rs = np.abs(J) @ self.su
+            if getattr(self.pb, "parameter_scaled", False):
+                rs = rs + np.abs(Jl) * self.sl
             return np.where(rs > 0, rs, 1.0)
         return self.su
 
@@ -382,7 +386,7 @@ class _Engine:
                 R, J, Jl, info = self.pb.evaluate(u, lam)
             except (RuntimeError, ValueError, np.linalg.LinAlgError):
                 return None  # left the family's domain or the orbit was lost: the caller shortens the step
-            rs = self.row_scale(J)
+            rs = self.row_scale(J, Jl)
             Js = self.scaled_jac(J, Jl, rs)
             Rs = R / rs
             g = t @ (w - w_ref) - sigma

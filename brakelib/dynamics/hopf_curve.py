@@ -211,6 +211,7 @@ class _HopfCurveProblem:
     parameter a (module docstring)."""
 
     rate_residual = True
+    parameter_scaled = True
 
     def __init__(self, base, a, b, fd_step: float):
         self.base = as_system(base)
@@ -218,6 +219,7 @@ class _HopfCurveProblem:
         self.a_name, self.b_name = self.base.vary(a).name, self.base.vary(b).name
         self.n = self.base.n
         self.fl = fd_step
+        self.x_scale = 1.0  # the state's scale for finite differences (set from the start point)
         self._cache: dict[float, object] = {}
 
     def system(self, a: float, b: float):
@@ -254,7 +256,7 @@ class _HopfCurveProblem:
         R = np.append(self._rhs(x, p), self._g(x, p))
         full = np.zeros((n + 1, n + 1))
         full[:n, :n] = J
-        hx = self.fl * max(float(np.max(np.abs(x))), 1e-300)
+        hx = self.fl * self.x_scale
         for k in range(n):
             e = np.zeros(n)
             e[k] = hx
@@ -433,12 +435,13 @@ def continue_hopf_curve(base, param, lam_range, param2, range2, *, start: Specia
         raise ValueError(f"range2={range2!r}: must contain the base value of {param2!r}, {b0:g}")
     a0, b0, x0 = _start(sys_, param, (a_lo, a_hi), param2, start)
     pb = _HopfCurveProblem(sys_, param, param2, st.fd_step)
-    scale = max(float(np.max(np.abs(x0))), 1e-300) if np.any(x0) else 1.0
+    scale = max(float(np.max(np.abs(x0))), 1e-300) if np.any(x0) else (sys_.scale or 1.0)
+    pb.x_scale = scale
     su = np.append(_state_scale(x0, 1e-3 * scale), b_hi - b_lo)
     eng = _CurveEngine(pb, su, a_hi - a_lo, st, (a_lo, a_hi))
     w0 = eng.wvec(np.append(x0, b0), a0)
     R, J, Ja, _ = pb.evaluate(np.append(x0, b0), a0)
-    t0 = eng.tangent(eng.scaled_jac(J, Ja, eng.row_scale(J)))
+    t0 = eng.tangent(eng.scaled_jac(J, Ja, eng.row_scale(J, Ja)))
 
     def outside(bp, special):
         return not b_lo <= float(bp.state[pb.n]) <= b_hi

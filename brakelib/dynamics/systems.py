@@ -238,3 +238,45 @@ def fold_hopf(b1=-0.5, b2=0.5, omega=1.0):
     return System(rhs=fold_hopf_rhs, jac=fold_hopf_jac, p=np.array([b1, b2, omega], dtype=float),
                   y0=np.array([xi, 0.0, 0.0]), dt=1e-2, time_scale=2 * np.pi / abs(omega), limit=1e6,
                   state_names=("xi", "u", "v"), equilibrium=np.array([xi, 0.0, 0.0]), label="fold-Hopf")
+
+
+@njit(cache=True)
+def double_hopf_rhs(y, p, out):
+    """Two uncoupled Stuart-Landau oscillators, p = [a, b]: in w1 = y0 + i y1 and
+    w2 = y2 + i y3, w1' = (a + i) w1 - |w1|^2 w1, w2' = (b + 2 i) w2 - |w2|^2 w2. The
+    origin's eigenvalues are a +- i and b +- 2i: the Hopf curve of the first pair is
+    a = 0, and the second pair reaches the imaginary axis on it at the double-Hopf
+    point (0, 0)."""
+    r1 = y[0] * y[0] + y[1] * y[1]
+    r2 = y[2] * y[2] + y[3] * y[3]
+    out[0] = (p[0] - r1) * y[0] - y[1]
+    out[1] = y[0] + (p[0] - r1) * y[1]
+    out[2] = (p[1] - r2) * y[2] - 2.0 * y[3]
+    out[3] = 2.0 * y[2] + (p[1] - r2) * y[3]
+
+
+@njit(cache=True)
+def double_hopf_jac(y, p, J):
+    for i in range(4):
+        for j in range(4):
+            J[i, j] = 0.0
+    r1 = y[0] * y[0] + y[1] * y[1]
+    r2 = y[2] * y[2] + y[3] * y[3]
+    J[0, 0] = p[0] - r1 - 2.0 * y[0] * y[0]
+    J[0, 1] = -1.0 - 2.0 * y[0] * y[1]
+    J[1, 0] = 1.0 - 2.0 * y[1] * y[0]
+    J[1, 1] = p[0] - r1 - 2.0 * y[1] * y[1]
+    J[2, 2] = p[1] - r2 - 2.0 * y[2] * y[2]
+    J[2, 3] = -2.0 - 2.0 * y[2] * y[3]
+    J[3, 2] = 2.0 - 2.0 * y[3] * y[2]
+    J[3, 3] = p[1] - r2 - 2.0 * y[3] * y[3]
+
+
+def double_hopf(a=-0.5, b=-0.5):
+    """Two uncoupled Stuart-Landau oscillators (:func:`double_hopf_rhs`) as a
+    :class:`brakelib.dynamics.system.System`, at the origin."""
+    from brakelib.dynamics.system import System
+
+    return System(rhs=double_hopf_rhs, jac=double_hopf_jac, p=np.array([a, b], dtype=float),
+                  y0=np.full(4, 0.1), dt=1e-2, time_scale=2 * np.pi, limit=1e6,
+                  state_names=("x1", "y1", "x2", "y2"), equilibrium=np.zeros(4), label="double Hopf")
