@@ -194,10 +194,11 @@ test: $(STAMP) browser auto07p
 	echo "make test: all steps succeeded"
 
 # unit tests on $(JOBS) workers, one test file per worker at a time (--dist loadfile: a
-# file's tests share the kernels its first test compiled)
+# file's tests share the kernels its first test compiled), and the Examples sections of
+# every docstring under brakelib/ (--doctest-modules: the API page's examples run)
 test-unit: $(STAMP)
-	@echo "=== unit tests: pytest tests -m 'not browser' -n $(JOBS) --dist loadfile"
-	@rc=0; $(PY) -m pytest tests -m "not browser" -n $(JOBS) --dist loadfile || rc=$$?; \
+	@echo "=== unit tests and docstring examples: pytest tests brakelib --doctest-modules -m 'not browser' -n $(JOBS) --dist loadfile"
+	@rc=0; $(PY) -m pytest tests brakelib --doctest-modules -m "not browser" -n $(JOBS) --dist loadfile || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "test-unit: no unit tests collected"; rc=0; fi; exit $$rc
 
 test-notebooks: $(STAMP)
