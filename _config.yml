@@ -58,6 +58,8 @@ sphinx:
     plain_docstrings: tools/sphinx_ext
     # {result}`key` and the results-table: the registry's values (brakelib.book.results)
     results: tools/sphinx_ext
+    # BokehJS from the installed bokeh, for the interactive figures (brakelib.book.interactive)
+    bokeh_offline: tools/sphinx_ext
   config:
     # docstrings name types and short module paths in prose; their cross-references
     # are not checked (every other reference is, under -n)

@@ -464,3 +464,61 @@ def test_every_quoted_key_result_is_its_record():
     missing = sorted(k for k in REGISTRY if "book/report.html" not in seen.get(k, ()))
     assert not missing, f"the report does not list {missing}"
     assert claims_checked >= 2 * sum(1 for q in REGISTRY.values() if q.claim)  # chapter and report
+
+
+#: Pages with interactive twins of their figures (brakelib.book.interactive).
+INTERACTIVE = ["book/bifurcation_analysis.html", "book/fundamental.html", "book/real_brake.html",
+               "book/suppression.html"]
+
+_BOKEH_JS = r"""() => {
+  const views = window.Bokeh ? Object.values(Bokeh.index) : [];
+  return {
+    bokeh: window.Bokeh ? Bokeh.version : null,
+    divs: document.querySelectorAll('div.brakelib-interactive').length,
+    views: views.map(v => {
+      const m = v.model;
+      const legends = (m.below || []).concat(m.center || []).filter(x => x.type === 'Legend'
+        || (x.constructor && x.constructor.name === 'Legend'));
+      return {
+        width: v.el.getBoundingClientRect().width,
+        renderers: m.renderers.length,
+        hover: m.toolbar.tools.some(t => t.constructor.name === 'HoverTool'),
+        hide: legends.length > 0 && legends.every(l => l.click_policy === 'hide'),
+        items: legends.reduce((s, l) => s + l.items.length, 0),
+      };
+    }),
+  };
+}"""
+
+
+@pytest.mark.parametrize("rel", INTERACTIVE)
+def test_interactive_figures_render_offline(page, server, rel):
+    """Each interactive twin on the page is drawn by the BokehJS the book ships (no
+    request leaves the machine, no JS error), fills the text column, and has a hover
+    read-out and a legend whose entries hide and show their layer; toggling one in the
+    page hides its renderers."""
+    if rel not in PAGES:
+        pytest.skip(f"{rel} not built")
+    page.goto(f"{server}/{rel}", wait_until="load")
+    page.wait_for_load_state("networkidle")
+    n = page.locator("div.brakelib-interactive").count()
+    assert n > 0, f"{rel}: no interactive figure"
+    page.wait_for_function(f"() => window.Bokeh && Object.keys(Bokeh.index).length >= {n}", timeout=30000)
+    info = page.evaluate(_BOKEH_JS)
+    import bokeh
+
+    assert info["bokeh"] == bokeh.__version__, info["bokeh"]
+    assert info["divs"] == n and len(info["views"]) == n, info
+    for v in info["views"]:
+        assert v["renderers"] > 0 and v["hover"] and v["hide"] and v["items"] > 0, v
+        assert v["width"] > 500, f"{rel}: an interactive figure is only {v['width']:.0f} px wide"
+    hidden = page.evaluate("""() => {
+      const v = Object.values(Bokeh.index)[0];
+      const legend = v.model.below.find(x => x.items !== undefined);
+      const item = legend.items[0];
+      item.renderers.forEach(r => { r.visible = !r.visible; });  // what a click on the entry does
+      return item.renderers.every(r => !r.visible);
+    }""")
+    assert hidden
+    assert not page.failed, f"{rel}: failed requests / JS errors: {page.failed}"
+    assert not page.blocked, f"{rel}: tried to load off-machine resources: {page.blocked}"

@@ -150,7 +150,7 @@ def plotted_data(fig) -> dict[str, np.ndarray]:
 
 
 def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, object] | None = None,
-            source: str = "") -> None:
+            source: str = "", interactive: bool = False) -> None:
     """Save ``fig`` as ``<figure_dir>/<name>.png`` and its data beside it (``data``:
     column name -> array; without it, :func:`plotted_data`); returns nothing, so a
     cell ending in it shows only the figure.
@@ -161,7 +161,10 @@ def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, objec
     chapter's count, :func:`figure_number`), the caption (say what to look for, not
     only how it was made), the notebook and parameters that made it (``source``,
     e.g. from :func:`brakelib.book.paper.made_by`) and a link to the data file
-    (relative to the page: ``data/<file>``, where the book build copies it).
+    (relative to the page: ``data/<file>``, where the book build copies it). With
+    ``interactive`` (and a caption), an interactive twin of each axes that holds lines
+    or a map follows the caption (:func:`brakelib.book.interactive.twin`: zoom, hover
+    read-outs, layers toggled from the legend; the PNG stays the printable figure).
     """
     folder = figure_dir()
     folder.mkdir(parents=True, exist_ok=True)
@@ -174,6 +177,11 @@ def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, objec
         return
     from IPython.display import HTML, display
 
+    twins = []
+    if interactive:
+        from brakelib.book import interactive as _interactive
+
+        twins = [_interactive.embed(_interactive.twin(ax)) for ax in fig.axes if _interactive.copyable(ax)]
     display(fig)
     plt.close(fig)
     n = figure_number(name)
@@ -184,6 +192,8 @@ def savefig(fig, name: str, caption: str | None = None, data: Mapping[str, objec
         parts.append(f'Data: <a href="data/{data_file}" download>{data_file}</a>.')
     display(HTML(f'<p class="brakelib-caption" data-brakelib-caption="{CAPTION_VERSION}" '
                  f'id="figure-{html.escape(name)}">{" ".join(parts)}</p>'))
+    for t in twins:
+        display(HTML(t))
 
 
 def _legend_size(fontsize=None) -> float:
