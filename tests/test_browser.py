@@ -471,18 +471,17 @@ INTERACTIVE = ["book/bifurcation_analysis.html", "book/fundamental.html", "book/
                "book/suppression.html"]
 
 _BOKEH_JS = r"""() => {
-  const views = window.Bokeh ? Object.values(Bokeh.index) : [];
+  const figs = window.Bokeh ? Object.values(Bokeh.index).filter(v => v.model.type === 'Figure') : [];
   return {
     bokeh: window.Bokeh ? Bokeh.version : null,
     divs: document.querySelectorAll('div.brakelib-interactive').length,
-    views: views.map(v => {
+    views: figs.map(v => {
       const m = v.model;
-      const legends = (m.below || []).concat(m.center || []).filter(x => x.type === 'Legend'
-        || (x.constructor && x.constructor.name === 'Legend'));
+      const legends = m.below.concat(m.center, m.right).filter(x => x.type === 'Legend');
       return {
         width: v.el.getBoundingClientRect().width,
         renderers: m.renderers.length,
-        hover: m.toolbar.tools.some(t => t.constructor.name === 'HoverTool'),
+        hover: m.toolbar.tools.some(t => t.type === 'HoverTool'),
         hide: legends.length > 0 && legends.every(l => l.click_policy === 'hide'),
         items: legends.reduce((s, l) => s + l.items.length, 0),
       };
@@ -490,35 +489,65 @@ _BOKEH_JS = r"""() => {
   };
 }"""
 
+# the data point nearest the middle of the first figure, and where it is on the screen
+_HOVER_TARGET_JS = r"""() => {
+  const v = Object.values(Bokeh.index).filter(v => v.model.type === 'Figure')[0];
+  v.el.scrollIntoView();
+  const xr = v.model.x_range, yr = v.model.y_range;
+  let best = {d: Infinity};
+  for (const r of v.model.renderers) {
+    const d = r.data_source && r.data_source.data;
+    if (!d || !d.x || !d.y) continue;
+    for (let i = 0; i < d.x.length; i++) {
+      const e = Math.abs((d.x[i] - xr.start) / (xr.end - xr.start) - 0.5) + Math.abs((d.y[i] - yr.start) / (yr.end - yr.start) - 0.5);
+      if (isFinite(e) && e < best.d) best = {d: e, x: d.x[i], y: d.y[i]};
+    }
+  }
+  const rect = v.canvas_view.el.getBoundingClientRect();
+  return {x: best.x, y: best.y, px: rect.left + v.frame.x_scale.compute(best.x),
+          py: rect.top + v.frame.y_scale.compute(best.y), left: rect.left, top: rect.top};
+}"""
+
+_TOOLTIPS_JS = r"""() => {
+  const out = [];
+  const walk = root => root.querySelectorAll('*').forEach(e => {
+    if (e.shadowRoot) walk(e.shadowRoot);
+    if (typeof e.className === 'string' && e.className.includes('bk-Tooltip') && e.shadowRoot)
+      out.push(Array.from(e.shadowRoot.children).filter(c => c.tagName !== 'STYLE').map(c => c.innerText).join(' '));
+  });
+  walk(document);
+  return out;
+}"""
+
 
 @pytest.mark.parametrize("rel", INTERACTIVE)
-def test_interactive_figures_render_offline(page, server, rel):
-    """Each interactive twin on the page is drawn by the BokehJS the book ships (no
-    request leaves the machine, no JS error), fills the text column, and has a hover
-    read-out and a legend whose entries hide and show their layer; toggling one in the
-    page hides its renderers."""
+def test_interactive_figures_work_from_files_offline(page, rel):
+    """Each interactive twin on the page, opened from ``_build/html`` as a file, is
+    drawn by the BokehJS the book ships (no request leaves the machine, no JS error),
+    fills the text column and has a legend whose entries hide their layer; hovering
+    the data point nearest the middle of the first one shows a tooltip with that
+    point's values under the axis names."""
     if rel not in PAGES:
         pytest.skip(f"{rel} not built")
-    page.goto(f"{server}/{rel}", wait_until="load")
-    page.wait_for_load_state("networkidle")
+    page.goto((HTML / rel).as_uri(), wait_until="load")
     n = page.locator("div.brakelib-interactive").count()
     assert n > 0, f"{rel}: no interactive figure"
-    page.wait_for_function(f"() => window.Bokeh && Object.keys(Bokeh.index).length >= {n}", timeout=30000)
+    page.wait_for_function(
+        f"() => window.Bokeh && Object.values(Bokeh.index).filter(v => v.model.type === 'Figure').length >= {n}",
+        timeout=30000)
     info = page.evaluate(_BOKEH_JS)
     import bokeh
 
     assert info["bokeh"] == bokeh.__version__, info["bokeh"]
-    assert info["divs"] == n and len(info["views"]) == n, info
+    assert len(info["views"]) == n, info
     for v in info["views"]:
         assert v["renderers"] > 0 and v["hover"] and v["hide"] and v["items"] > 0, v
         assert v["width"] > 500, f"{rel}: an interactive figure is only {v['width']:.0f} px wide"
-    hidden = page.evaluate("""() => {
-      const v = Object.values(Bokeh.index)[0];
-      const legend = v.model.below.find(x => x.items !== undefined);
-      const item = legend.items[0];
-      item.renderers.forEach(r => { r.visible = !r.visible; });  // what a click on the entry does
-      return item.renderers.every(r => !r.visible);
-    }""")
-    assert hidden
+    t = page.evaluate(_HOVER_TARGET_JS)
+    page.mouse.move(t["left"] + 5, t["top"] + 5)
+    page.mouse.move(t["px"], t["py"], steps=8)
+    page.wait_for_function(f"() => ({_TOOLTIPS_JS})().some(s => s.trim().length > 0)", timeout=10000)
+    shown = " ".join(page.evaluate(_TOOLTIPS_JS))
+    assert f"{t['x']:.5f}" in shown, (rel, t, shown[:300])
     assert not page.failed, f"{rel}: failed requests / JS errors: {page.failed}"
     assert not page.blocked, f"{rel}: tried to load off-machine resources: {page.blocked}"

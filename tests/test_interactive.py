@@ -63,6 +63,7 @@ def test_twin_refuses_an_axes_without_lines_or_maps():
 
 @pytest.mark.parametrize("tex, plain", [(r"static friction $\mu_s$ (–)", "static friction mu_s (–)"),
                                         (r"$\mathrm{Re}(m_i)$", "Re(m_i)"),
+                                        (r"chaotic ($\lambda_1 > 2\,$s.e.)", "chaotic (lambda_1 > 2 s.e.)"),
                                         ("plain", "plain")])
 def test_plain_label(tex, plain):
     assert interactive.plain_label(tex) == plain
@@ -84,4 +85,22 @@ def test_a_map_becomes_one_quad_per_cell_in_the_pngs_colours():
     assert data["color"][0] == matplotlib.colors.to_hex(mesh.to_rgba(Z)[0, 0])
     tips = [t.tooltips for t in p.tools if type(t).__name__ == "HoverTool"]
     assert any(("lambda_1 (1/s)", "@value{0.0000}") in t for t in tips)
+    plt.close(fig)
+
+
+def test_labelled_lines_of_one_colour_are_separate_layers_and_colour_bars_are_skipped():
+    fig, ax = plt.subplots()
+    x = np.linspace(17.0, 25.0, 5)
+    ax.plot(x, 0.5 + 0.01 * x, "-", color="C0", label="nominal: eq. (19)")
+    ax.plot(x, 0.6 + 0.01 * x, "--", color="C0", label="nominal: eq. (21)")
+    ax.plot(x, 0.8 + 0.0 * x, "s", color="C0", label="nominal: onset")
+    ax.plot(x, 0.9 + 0.0 * x, "s", color="C0")  # unlabelled: joins the latest layer of its colour
+    mesh = ax.pcolormesh(x, x[:3], np.ones((3, 5)), shading="nearest")
+    cb = fig.colorbar(mesh, ax=ax)
+    p = interactive.twin(ax)
+    items = p.legend[0].items
+    assert [it.label.value for it in items] == ["map: value", "nominal: eq. (19)", "nominal: eq. (21)", "nominal: onset"]
+    assert len(items[-1].renderers) == 2
+    assert not interactive.copyable(cb.ax) and interactive.copyable(ax)
+    assert p.right and not p.below[1:]  # four entries: a column beside the plot
     plt.close(fig)

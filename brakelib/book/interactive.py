@@ -30,29 +30,41 @@ _MARKER = {"o": "circle", ".": "dot", "s": "square", "D": "diamond", "*": "star"
 def plain_label(text: str) -> str:
     """An axis label without TeX markup: ``r"static friction $\\mu_s$ (–)"`` ->
     ``"static friction mu_s (–)"`` (Bokeh draws plain text)."""
-    t = re.sub(r"\$([^$]*)\$", r"\1", text)
+    t = re.sub(r"\\[,;:! ]", " ", text)  # TeX spaces
+    t = re.sub(r"\$([^$]*)\$", r"\1", t)
     t = re.sub(r"\\(mathrm|mathit|text)\{([^}]*)\}", r"\2", t)
     t = t.replace("\\", "").replace("{", "").replace("}", "")
-    return t.strip()
+    return re.sub(r"\s+", " ", t).strip()
 
 
 def _layers(ax):
-    """[(name, [Line2D, ...])]: the axes' lines grouped by colour, named after the
-    first labelled line of the colour (unlabelled colours: "unnamed N")."""
-    groups: dict[str, list] = {}
-    names: dict[str, str] = {}
+    """[(name, [Line2D, ...])]: the axes' lines as legend layers. A labelled line starts
+    the layer of its label (or joins it); an unlabelled one joins the latest layer of its
+    colour (a branch's other stretches and section points), else a "marks" layer of
+    that colour."""
+    layers: list[tuple[str, str, list]] = []  # (name, colour, lines)
     for line in ax.get_lines():
         x = np.asarray(line.get_xdata(), dtype=float)
         if x.size == 0 or not line.get_visible():
             continue
-        key = mpl.colors.to_hex(line.get_color())
-        groups.setdefault(key, []).append(line)
+        color = mpl.colors.to_hex(line.get_color())
         lab = line.get_label()
-        if key not in names and lab and not lab.startswith("_"):
-            names[key] = lab
-    unnamed = [key for key in groups if key not in names]
-    return [(names[key] if key in names else "marks" if len(unnamed) == 1 else f"marks {unnamed.index(key) + 1}",
-             lines) for key, lines in groups.items()]
+        if lab and not lab.startswith("_"):
+            name = plain_label(lab)
+            layer = next((ly for ly in layers if ly[0] == name), None)
+            if layer is None:
+                layers.append((name, color, [line]))
+            else:
+                layer[2].append(line)
+            continue
+        layer = next((ly for ly in reversed(layers) if ly[1] == color), None)
+        if layer is None:
+            layers.append((None, color, [line]))
+        else:
+            layer[2].append(line)
+    unnamed = [ly for ly in layers if ly[0] is None]
+    return [(ly[0] if ly[0] is not None else "marks" if len(unnamed) == 1 else f"marks {unnamed.index(ly) + 1}",
+             ly[2]) for ly in layers]
 
 
 def _meshes(ax) -> list:
@@ -71,7 +83,10 @@ def _without_pixel_copies(lines):
 
 
 def copyable(ax) -> bool:
-    """Whether :func:`twin` has something to copy from ``ax`` (a line or a map)."""
+    """Whether :func:`twin` has something to copy from ``ax`` (a line or a map; not a
+    colour bar, whose scale the map's hover already reads)."""
+    if getattr(ax, "_colorbar", None) is not None:
+        return False
     return bool(ax.get_lines()) or bool(_meshes(ax))
 
 
@@ -169,7 +184,7 @@ def twin(ax, height: int = 420, width: int = 760):
     value_name = ""
     for mesh in meshes:
         cb = getattr(mesh, "colorbar", None)
-        value_name = plain_label(cb.ax.get_ylabel()) if cb is not None else "value"
+        value_name = (plain_label(cb.ax.get_ylabel()) if cb is not None else "") or "value"
         items.append(LegendItem(label=f"map: {value_name}", renderers=[_mesh_renderer(p, mesh)]))
     for name, lines in layers:
         rends = []
@@ -201,8 +216,9 @@ def twin(ax, height: int = 420, width: int = 760):
         p.add_tools(HoverTool(renderers=[it.renderers[0] for it in items[:len(meshes)]],
                               tooltips=tips + [(value_name, "@value{0.0000}")]))
     p.add_tools(HoverTool(renderers=[r for it in items[len(meshes):] for r in it.renderers], tooltips=tips))
-    p.add_layout(Legend(items=items, click_policy="hide", label_text_font_size="10pt",
-                        orientation="horizontal" if len(items) <= 3 else "vertical"), "below")
+    few = len(items) <= 3  # a short legend in a row below the plot, a longer one in a column beside it
+    p.add_layout(Legend(items=items, click_policy="hide", label_text_font_size="10pt" if few else "9pt",
+                        orientation="horizontal" if few else "vertical"), "below" if few else "right")
     return p
 
 

@@ -173,21 +173,14 @@ class HopfCurve:
     special: list[Codim2Point]
     stop: tuple[str, str]
 
-    @property
-    def a(self) -> np.ndarray:
-        return np.array([p.a for p in self.points])
+    def column(self, field_name: str) -> np.ndarray:
+        """One :class:`CurvePoint` field over the curve, in arclength order."""
+        return np.array([getattr(p, field_name) for p in self.points])
 
-    @property
-    def b(self) -> np.ndarray:
-        return np.array([p.b for p in self.points])
-
-    @property
-    def omega(self) -> np.ndarray:
-        return np.array([p.omega for p in self.points])
-
-    @property
-    def l1(self) -> np.ndarray:
-        return np.array([p.l1 for p in self.points])
+    a = property(lambda self: self.column("a"), doc="The first parameter along the curve.")
+    b = property(lambda self: self.column("b"), doc="The second parameter along the curve.")
+    omega = property(lambda self: self.column("omega"), doc="The Hopf frequency (NaN on neutral saddles).")
+    l1 = property(lambda self: self.column("l1"), doc="The first Lyapunov coefficient (NaN on neutral saddles).")
 
     def as_dict(self) -> dict:
         return {"params": list(self.params), "stop": list(self.stop), "points": [p.as_dict() for p in self.points],

@@ -10,7 +10,7 @@ name carries bokeh's version, which must equal the version that wrote the figure
 from pathlib import Path
 import shutil
 
-MARK = "brakelib-interactive"
+MARK = 'class="brakelib-interactive"'  # the figures' div (escaped where a docstring names it)
 
 
 def _js_name() -> str:
