@@ -445,7 +445,7 @@ class _Engine:
                 if np.isfinite(ta[name]) and np.isfinite(tb[name]) and ta[name] != 0.0 and \
                         np.sign(ta[name]) != np.sign(tb[name]):
                     sp = self.locate(name, ws[-1], ts[-1], w_new, kind, index)
-                    dup = sp is not None and any(o.type == sp.type and abs(o.value - sp.value) <= max(
+                    dup = sp is not None and any(o.type == sp.type and self.gap(o, sp) <= max(
                         10 * self.st.locate_tol, 2 * o.accuracy) for o in special)
                     if sp is not None and not dup:
                         special.append(sp)
@@ -470,8 +470,9 @@ class _Engine:
             ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 6 else max(ds * 0.7, st.ds_min)
         return pts, special, stop, ws, ts
 
-    def gap(self, a: BranchPoint, b: BranchPoint) -> float:
-        """Width of a location bracket: in the parameter, or as the problem measures it
+    def gap(self, a, b) -> float:
+        """Distance of two points (BranchPoint or SpecialPoint: ``value`` and ``state``),
+        the width of a location bracket: in the parameter, or as the problem measures it
         (a curve in two parameters: in both)."""
         if hasattr(self.pb, "gap"):
             return self.pb.gap(a, b)

@@ -304,8 +304,9 @@ class _HopfCurveProblem:
             out["GH"] = self.curve_point(bp).l1
         return out
 
-    def gap(self, pa: BranchPoint, pb: BranchPoint) -> float:
-        """The bracket's width: the larger of its widths in a and in b."""
+    def gap(self, pa, pb) -> float:
+        """The distance of two curve points (``value`` = a, ``state`` = (x, b)): the larger
+        of the distances in a and in b."""
         return max(abs(pa.value - pb.value), abs(float(pa.state[self.n]) - float(pb.state[self.n])))
 
 
