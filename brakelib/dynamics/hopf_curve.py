@@ -325,8 +325,8 @@ class _CurveEngine(_Engine):
 
 
 def _start(base, a_name, a_range, b_name, start) -> tuple[float, float, np.ndarray]:
-    """(a, b, x) of the first Hopf point: the given SpecialPoint or (a, x) pair, else
-    the first HB of a in ``a_range`` at the base value of b."""
+    """(a, b, x) of the first Hopf point: the given HB SpecialPoint, else the first HB
+    of a in ``a_range`` at the base value of b."""
     sys_ = as_system(base)
     b0 = float(sys_.vary(b_name).base_value)
     if start is None:
