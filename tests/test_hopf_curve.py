@@ -97,6 +97,8 @@ def test_bad_input():
         continue_hopf_curve(fund, "mu_s", (0.2, 1.0), "theta_deg", (10.0, 15.0))  # base 21.1 deg outside
     with pytest.raises(ValueError, match="range2"):
         continue_hopf_curve(fund, "mu_s", (0.2, 1.0), "theta_deg", (math.nan, 25.0))
+    with pytest.raises(RuntimeError, match="range2"):  # scales beyond floating point: a clear error
+        continue_hopf_curve(fund, "mu_s", (0.2, 0.8), "p", (0.0, 1e308))
     with pytest.raises(ValueError, match="param2"):
         continue_hopf_curve(fund, "mu_s", (0.2, 1.0), "mu_s", (0.2, 1.0))
     with pytest.raises(ValueError, match="param"):

@@ -444,7 +444,12 @@ def continue_hopf_curve(base, param, lam_range, param2, range2, *, start: Specia
     for sign in (1.0, -1.0):
         if progress:
             progress(f"Hopf curve in ({pb.a_name}, {pb.b_name}) from ({a0:.6g}, {b0:.6g}), direction {sign:+.0f}")
-        pts, special, stop, _, _ = eng.run(w0, sign * t0, "hopf curve", 0, stop_test=outside)
+        try:
+            pts, special, stop, _, _ = eng.run(w0, sign * t0, "hopf curve", 0, stop_test=outside)
+        except np.linalg.LinAlgError as e:  # scales out of floating-point range (e.g. an absurd range2)
+            raise RuntimeError(f"continue_hopf_curve: the continuation's linear algebra failed ({e}) from "
+                               f"({a0:g}, {b0:g}) with lam_range=({a_lo:g}, {a_hi:g}), range2=({b_lo:g}, "
+                               f"{b_hi:g}); give ranges of the size of the curve") from None
         halves.append([pb.curve_point(bp) for bp in pts])
         stops.append("end of range" if stop == "stop test" else stop)
         specials.extend(special)
