@@ -18,7 +18,7 @@ from brakelib.model.stability import full_eigenvalues, hopf_mu
 from brakelib.studies.linear import eigenvalues, linear_outputs
 from brakelib.studies.occurrence import convergence, occurrence, wilson_interval
 from brakelib.studies.propensity import propensity
-from brakelib.studies.robust import _occ, robust_change
+from brakelib.studies.robust import _occ, robust_change, robust_suppression
 from brakelib.studies.scatter import sample, scatter_from_mapping
 from brakelib.studies.sensitivity import sobol_indices
 
@@ -68,6 +68,14 @@ def test_sobol_indices_on_ishigami():
         assert abs(ix.ST - ST[k]) <= max(2 * ix.ST_conf, 0.03), (k, ix)
         assert ix.S1_conf < 0.1 and ix.ST_conf < 0.1
     assert t.ranking("f") == ["x1", "x2", "x3"]
+
+
+def test_sobol_indices_of_one_input_and_two_outputs():
+    # y1 = x, y2 = x^2 + 1 depend on their only input alone: S1 = ST = 1 for both (the
+    # shapes scipy squeezes for one input must not swap outputs and inputs)
+    t = sobol_indices(lambda x: np.vstack([x[0], x[0] ** 2 + 1.0]), [stats.uniform()], ["a"], ["y1", "y2"], n=512)
+    for o in ("y1", "y2"):
+        assert t.indices[o]["a"].S1 == pytest.approx(1.0, abs=0.02) and t.indices[o]["a"].ST == pytest.approx(1.0, abs=0.02)
 
 
 @pytest.mark.parametrize("sampler,n", [("mc", 20000), ("sobol", 8192)])
@@ -156,6 +164,54 @@ def test_robust_change_meets_the_target_and_is_smallest():
     pct, occ, _ = robust_change(s, "k_H", "decrease", target=0.01)
     assert pct is not None and pct < 0 and occ.ci_high < 0.01
     assert _occ(s, "k_H", 1 + pct / 100 * 0.99).ci_high >= 0.01  # 1% less change misses the target
+
+
+def test_robust_change_without_scatter_is_the_deterministic_table2_change():
+    # a vanishing scatter (cov 1e-9) leaves every sample the brake itself, so the robust
+    # change of the paper's question (eq. 21's mu_crit above 1) must be eq. (21)'s
+    # deterministic change, found independently by brakelib.design.suppression
+    brake = brakelib.real().with_damping(0.1)
+    s = sample(scatter_from_mapping({"k_H": {"distribution": "normal", "cov": 1e-9}}, brake), brake, 512)
+    rows = robust_suppression(s, ["m_a", "k_b"], outcome="negative_sliding", mu_s=1.0)
+    assert [(r.parameter, r.direction) for r in rows] == [("m_a", "decrease"), ("m_a", "increase"),
+                                                          ("k_b", "decrease"), ("k_b", "increase")]
+    for r in rows:
+        if r.deterministic_pct is None:
+            assert r.pct is None, r
+        else:
+            assert r.pct == pytest.approx(r.deterministic_pct, rel=5e-3), r
+            assert r.occurrence.k == 0 and r.criterion == "negative-sliding"
+    assert rows[2].pct is None  # k_b decrease: not possible, in the paper and here
+
+
+@pytest.mark.parametrize("kw, needle", [({"outcome": "chaos"}, "outcome="), ({"mu_s": -1.0}, "mu_s="),
+                                        ({"mu_s": float("nan")}, "mu_s=")])
+def test_robust_refuses_bad_outcome_and_friction(kw, needle):
+    brake = brakelib.real()
+    s = sample(scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.1}}, brake), brake, 16)
+    with pytest.raises(ValueError, match=needle):
+        robust_suppression(s, ["m_a"], **kw)
+
+
+def test_occurrence_by_matrix_axis_against_the_samples_themselves():
+    brake = brakelib.real()
+    sc = scatter_from_mapping({"mu_s": {"distribution": "normal", "cov": 0.1},
+                               "matrix": {"p": [5.0, 20.0], "mu_s": [0.4, 0.6, 0.8]}}, brake)
+    res = propensity(brake, sc, 3000, ("instability",), matrix=True)
+    s = sample(sc, brake, 3000, matrix=True)  # the same seeded samples the study drew
+    unstable = eigenvalues(s.values)[:, 0].real > 0
+    t = res.by_matrix("instability", ("mu_s",))
+    assert t.values[0].tolist() == [0.4, 0.6, 0.8] and t.n.sum() == 3000
+    for j, mu in enumerate(t.values[0]):
+        sel = np.array([s.cells[c]["mu_s"] == mu for c in s.cell])
+        assert t.n[j] == sel.sum() and t.k[j] == unstable[sel].sum()
+        assert (t.ci_low[j], t.ci_high[j]) == wilson_interval(t.k[j], t.n[j])
+    t2 = res.by_matrix("instability", ("mu_s", "p"))
+    assert t2.k.shape == (3, 2) and np.array_equal(t2.k.sum(axis=1), t.k)
+    with pytest.raises(ValueError, match="axes"):
+        res.by_matrix("instability", ("V",))
+    with pytest.raises(ValueError, match="outcome"):
+        res.by_matrix("chaos", ("p",))
 
 
 # ---------------------------------------------------------------------------

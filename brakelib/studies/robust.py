@@ -1,19 +1,26 @@
-"""Robust suppression, a first version: the change of one parameter's mean that makes
-linear instability rare under scatter, beside Table 2's deterministic change.
+"""Robust suppression: the change of one parameter's mean that makes an outcome rare
+under scatter, beside Table 2's deterministic change.
 
 For each parameter (default :data:`ROBUST_PARAMETERS`, the structural rows of
 Table 2) and each direction, the smallest relative change r of its mean (all of its
 samples multiplied by 1 + r, so its CoV is kept; the other parameters' draws
 unchanged: common random numbers) at which the 95% Wilson upper bound of the
-occurrence of linear instability (:mod:`brakelib.studies.linear`) is below
-``target`` (default 1%). Found by an outward log-spaced scan of |r| up to the
+occurrence of the outcome (:mod:`brakelib.studies.linear`) is below ``target``
+(default 1%). The outcome is one of :data:`ROBUST_OUTCOMES`: ``instability`` (an
+eigenvalue with a positive real part, the default), ``stiffness_coupling`` (eq. 19)
+or ``negative_sliding`` (eq. 21), evaluated at each sample's own mu_s or, with
+``mu_s=``, at one friction level for all: ``outcome="negative_sliding", mu_s=1.0`` is
+the paper's own question of Table 2 (mu_crit of eq. 21 above 1) asked of a scattered
+brake. Found by an outward log-spaced scan of |r| up to the
 searched range, then bisection of the first bracket (the occurrence is a step
 function of r, so the bisection stops at a resolution of 1e-3 of |r|). "Not
 possible" (pct None) where no change in the range reaches the target.
 
 The deterministic change beside it is :func:`brakelib.design.suppression.required_change`
-with the stiffness criterion: the change of the brake's own value that lifts eq. (19)'s
-mu_crit above its mu_s (no stiffness coupling at the operating friction).
+for the brake's own values: with the stiffness criterion (instability, stiffness
+coupling) the change that lifts eq. (19)'s mu_crit above the friction level (no
+stiffness coupling there), with the negative-sliding criterion eq. (21)'s (k_mu2 held,
+as Table 2 holds it).
 """
 from __future__ import annotations
 
@@ -22,12 +29,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brakelib.studies.linear import eigenvalues
+from brakelib.studies.linear import eigenvalues, linear_outputs
 from brakelib.studies.occurrence import Occurrence, occurrence
 
-__all__ = ["ROBUST_PARAMETERS", "RobustChange", "robust_change", "robust_suppression"]
+__all__ = ["ROBUST_PARAMETERS", "ROBUST_OUTCOMES", "RobustChange", "robust_change", "robust_suppression"]
 
 ROBUST_PARAMETERS = ("m_a", "m_b", "k_a", "k_b", "k_H", "theta")
+#: The outcomes a robust change can bring below its target, and the criterion of the
+#: deterministic change beside it.
+ROBUST_OUTCOMES = {"instability": "stiffness", "stiffness_coupling": "stiffness",
+                   "negative_sliding": "negative-sliding"}
+_EQ = {"stiffness": "eq. (19)", "negative-sliding": "eq. (21)"}
 _RESOLUTION = 1e-3
 
 
@@ -35,10 +47,11 @@ _RESOLUTION = 1e-3
 class RobustChange:
     """``parameter``, ``direction`` ("decrease"/"increase"), ``pct`` the % change of
     its mean (None: not possible within ``searched_pct``), ``occurrence`` of
-    instability there (an :class:`Occurrence`; at the largest change searched when
-    not possible), ``deterministic_pct`` the eq. (19) change of
-    :func:`brakelib.design.suppression.required_change` (None: not possible) and its
-    ``deterministic_kind``."""
+    ``outcome`` there (an :class:`Occurrence`; at the largest change searched when
+    not possible), ``deterministic_pct`` the change of
+    :func:`brakelib.design.suppression.required_change` by ``criterion`` (None: not
+    possible) and its ``deterministic_kind``; ``mu_s`` the friction level every
+    sample was evaluated at (None: its own)."""
 
     parameter: str
     direction: str
@@ -48,30 +61,55 @@ class RobustChange:
     deterministic_pct: float | None
     deterministic_kind: str
     target: float
+    outcome: str = "instability"
+    mu_s: float | None = None
+
+    @property
+    def criterion(self) -> str:
+        """The deterministic change's criterion ("stiffness" or "negative-sliding")."""
+        return ROBUST_OUTCOMES[self.outcome]
 
     def as_dict(self) -> dict:
         return {"parameter": self.parameter, "direction": self.direction, "pct": self.pct,
                 "occurrence": self.occurrence.occurrence, "ci_high": self.occurrence.ci_high,
                 "n": self.occurrence.n, "searched_pct": self.searched_pct, "target": self.target,
+                "outcome": self.outcome, "mu_s": self.mu_s, "criterion": self.criterion,
                 "deterministic_pct": self.deterministic_pct, "deterministic_kind": self.deterministic_kind}
 
     def text(self) -> str:
         fmt = lambda v: "not possible" if v is None else f"{v:+.1f}%"  # noqa: E731
-        return (f"{self.parameter:<6} {self.direction:<8} robust {fmt(self.pct):>13} (instability "
+        return (f"{self.parameter:<6} {self.direction:<8} robust {fmt(self.pct):>13} ({self.outcome} "
                 f"{100 * self.occurrence.occurrence:.2f}%, upper {100 * self.occurrence.ci_high:.2f}%)   "
-                f"eq. (19) {fmt(self.deterministic_pct):>13}")
+                f"{_EQ[self.criterion]} {fmt(self.deterministic_pct):>13}")
 
 
-def _occ(samples, parameter: str, factor: float) -> Occurrence:
+def _check_outcome(outcome: str, mu_s) -> None:
+    if outcome not in ROBUST_OUTCOMES:
+        raise ValueError(f"outcome={outcome!r}: must be one of {', '.join(ROBUST_OUTCOMES)}")
+    if mu_s is not None and not (isinstance(mu_s, (int, float)) and math.isfinite(mu_s) and mu_s > 0):
+        raise ValueError(f"mu_s={mu_s!r}: must be a finite friction level > 0, or None (each sample's own)")
+
+
+def _occ(samples, parameter: str, factor: float, outcome: str = "instability", mu_s: float | None = None) -> Occurrence:
     v = dict(samples.values)
     v[parameter] = samples.values[parameter] * factor
-    return occurrence("instability", eigenvalues(v)[:, 0].real > 0)
+    if mu_s is not None:
+        v["mu_s"] = np.full(samples.n, float(mu_s))
+    if outcome == "instability":
+        return occurrence(outcome, eigenvalues(v)[:, 0].real > 0)
+    lin = linear_outputs(v, eq21=outcome == "negative_sliding")
+    defined = lin.negative_sliding_defined if outcome == "negative_sliding" else None
+    return occurrence(outcome, getattr(lin, outcome), defined)
 
 
-def robust_change(samples, parameter: str, direction: str, target: float = 0.01, max_factor: float = 10.0,
-                  min_factor: float = 0.1, per_decade: int = 4) -> tuple[float | None, Occurrence, float]:
+def robust_change(samples, parameter: str, direction: str, target: float = 0.01, max_factor: float = 100.0,
+                  min_factor: float = 0.01, per_decade: int = 4, outcome: str = "instability",
+                  mu_s: float | None = None) -> tuple[float | None, Occurrence, float]:
     """(pct, occurrence there, largest pct searched) for one parameter and direction
-    (see the module docstring). ``samples``: :class:`~brakelib.studies.scatter.Samples`."""
+    (see the module docstring). ``samples``: :class:`~brakelib.studies.scatter.Samples`;
+    ``outcome`` one of :data:`ROBUST_OUTCOMES`, evaluated at ``mu_s`` (None: each
+    sample's own friction)."""
+    _check_outcome(outcome, mu_s)
     if direction not in ("decrease", "increase"):
         raise ValueError(f"direction={direction!r}: must be 'decrease' or 'increase'")
     if not 0 < target < 1:
@@ -81,14 +119,15 @@ def robust_change(samples, parameter: str, direction: str, target: float = 0.01,
     if parameter in ("theta", "theta_A") and sign > 0:
         s_max = min(s_max, (math.pi / 2) / float(np.max(samples.values[parameter])) * (1 - 1e-9) - 1.0)
     ok = lambda o: o.ci_high < target  # noqa: E731
-    o0 = _occ(samples, parameter, 1.0)
+    occ_at = lambda f: _occ(samples, parameter, f, outcome, mu_s)  # noqa: E731
+    o0 = occ_at(1.0)
     if ok(o0):
         return 0.0, o0, 100 * sign * s_max
     s_min = min(1e-3, s_max / 10)
     grid = np.geomspace(s_min, s_max, max(2, int(math.ceil(per_decade * math.log10(s_max / s_min)))) + 1)
     prev, hit, o_hit = 0.0, None, o0
     for s in grid:
-        o = _occ(samples, parameter, 1.0 + sign * s)
+        o = occ_at(1.0 + sign * s)
         if ok(o):
             hit, o_hit = s, o
             break
@@ -98,7 +137,7 @@ def robust_change(samples, parameter: str, direction: str, target: float = 0.01,
     lo, hi = prev, hit
     while hi - lo > _RESOLUTION * max(hi, 1e-3):
         mid = 0.5 * (lo + hi)
-        o = _occ(samples, parameter, 1.0 + sign * mid)
+        o = occ_at(1.0 + sign * mid)
         if ok(o):
             hi, o_hit = mid, o
         else:
@@ -107,11 +146,30 @@ def robust_change(samples, parameter: str, direction: str, target: float = 0.01,
 
 
 def robust_suppression(samples, parameters=ROBUST_PARAMETERS, target: float = 0.01,
-                       max_samples: int = 2048) -> list[RobustChange]:
+                       max_samples: int = 2048, outcome: str = "instability",
+                       mu_s: float | None = None) -> list[RobustChange]:
     """:class:`RobustChange` for each parameter and direction, on the first
-    ``max_samples`` samples, beside the eq. (19) change of the brake
-    (``samples.brake``: mu_crit raised above its mu_s)."""
+    ``max_samples`` samples, beside the deterministic change of the brake
+    (``samples.brake``: eq. (19)'s mu_crit, or eq. (21)'s for ``negative_sliding``,
+    raised above ``mu_s``, default the brake's own).
+
+    Examples
+    --------
+    The paper's Table 2 question (eq. 21's mu_crit above 1) for a scattered real brake
+    at 10% damping, for its modal mass m_b:
+
+    >>> import brakelib
+    >>> from brakelib.studies.scatter import sample, scatter_from_mapping
+    >>> brake = brakelib.real().with_damping(0.1)
+    >>> sc = scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.25}}, brake)
+    >>> rows = robust_suppression(sample(sc, brake, 1024), ["m_b"], outcome="negative_sliding", mu_s=1.0)
+    >>> [(r.direction, round(r.pct), round(r.deterministic_pct)) for r in rows]  # % robust, % eq. (21) alone
+    [('decrease', -23, -22), ('increase', 755, 166)]
+    """
     from brakelib.design.suppression import required_change
+
+    _check_outcome(outcome, mu_s)
+    criterion = ROBUST_OUTCOMES[outcome]
 
     sub = samples
     if samples.n > max_samples:
@@ -121,8 +179,9 @@ def robust_suppression(samples, parameters=ROBUST_PARAMETERS, target: float = 0.
     brake = samples.brake
     out = []
     for p in parameters:
-        det = required_change(brake, p, target=brake.mu_s, criterion="stiffness", direction="both")
+        det = required_change(brake, p, target=brake.mu_s if mu_s is None else float(mu_s), criterion=criterion,
+                              direction="both")
         for d in ("decrease", "increase"):
-            pct, occ, searched = robust_change(sub, p, d, target)
-            out.append(RobustChange(p, d, pct, occ, searched, det[d].pct, det[d].kind, target))
+            pct, occ, searched = robust_change(sub, p, d, target, outcome=outcome, mu_s=mu_s)
+            out.append(RobustChange(p, d, pct, occ, searched, det[d].pct, det[d].kind, target, outcome, mu_s))
     return out

@@ -118,9 +118,12 @@ def sobol_indices(func: Callable[[np.ndarray], np.ndarray], dists: Sequence, nam
     with warnings.catch_warnings():  # an undefined (zeroed) or constant output: reported below, not warned
         warnings.simplefilter("ignore")
         boot = res.bootstrap(confidence_level=0.95, n_resamples=int(n_resamples))
-    s1, st = np.atleast_2d(res.first_order), np.atleast_2d(res.total_order)
-    s1l, s1h = np.atleast_2d(boot.first_order.confidence_interval.low), np.atleast_2d(boot.first_order.confidence_interval.high)
-    stl, sth = np.atleast_2d(boot.total_order.confidence_interval.low), np.atleast_2d(boot.total_order.confidence_interval.high)
+    # (outputs, inputs) whatever scipy squeezed: one output or one input gives it 1-D arrays
+    shape = (len(outputs), len(names))
+    s1, st = (np.reshape(a, shape) for a in (res.first_order, res.total_order))
+    s1l, s1h, stl, sth = (np.reshape(a, shape) for a in (
+        boot.first_order.confidence_interval.low, boot.first_order.confidence_interval.high,
+        boot.total_order.confidence_interval.low, boot.total_order.confidence_interval.high))
     indices, reasons = {}, {}
     for j, o in enumerate(outputs):
         if undefined[j]:
