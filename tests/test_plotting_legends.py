@@ -98,6 +98,16 @@ def _figures():
     lam = np.arange(20.0).reshape(4, 5) - 3.0
     yield "lambda1_neighbourhood", plotting.lambda1_neighbourhood(x, y, lam, lam > 10, marks=[(1300.0, 0.1, "here")])
     yield "model_schematic", plotting.model_schematic(fund)
+    from brakelib.studies.propensity import propensity
+    from brakelib.studies.scatter import scatter_from_mapping
+
+    sc = scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.2},
+                               "matrix": {"p": [5.0, 20.0], "mu_s": [0.4, 0.8]}}, real)
+    res = propensity(real, sc, 256, matrix=True, sobol=True, sobol_n=64)
+    yield "propensity_convergence", plotting.propensity_convergence([res, res], ["a", "b"])
+    yield "occurrence_over_matrix", plotting.occurrence_over_matrix([res.by_matrix("instability", ("mu_s", "p"))] * 2,
+                                                                    ["a", "b"])
+    yield "sobol_ranking", plotting.sobol_ranking(res.sobol, ["max_real_eigenvalue", "mu_crit_19"], ["a", "b"])
 
 
 def _legends(fig):
@@ -128,7 +138,7 @@ def test_every_figure_letters_at_least_9_pt_with_one_entry_per_label():
     for name, fig in _figures():
         _check(name, fig)
         names.append(name)
-    assert len(names) == 13
+    assert len(names) == 16
 
 
 @pytest.mark.parametrize("name", ["critical_friction", "continuation_branches", "exact_boundaries", "lyapunov_map",

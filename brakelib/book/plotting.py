@@ -958,3 +958,87 @@ def contact_comparison(cases, title: str = ""):
     legend(ax, "below", ncol=2)
     fig.tight_layout()
     return fig
+
+
+def propensity_convergence(results, titles: Sequence[str] = ("",)):
+    """The running estimate of each outcome's occurrence (%) against the number of
+    samples, with its 95% Wilson band, one panel per propensity study
+    (:class:`~brakelib.studies.propensity.PropensityResult`): the band narrows like
+    1/sqrt(n), and an estimate that still drifts at the right edge needs more samples."""
+    results = list(results) if isinstance(results, (list, tuple)) else [results]
+    fig, axes = plt.subplots(1, len(results), figsize=(min(8.2, 4.1 * len(results)), 3.8), squeeze=False, sharey=True)
+    for k, (ax, res, title) in enumerate(zip(axes[0], results, titles)):
+        for j, (name, c) in enumerate(res.convergence.items()):
+            if c.n.size == 0:
+                continue
+            ax.plot(c.n, 100 * c.estimate, lw=1.5, color=f"C{j}", label=name.replace("_", " "))
+            ax.fill_between(c.n, 100 * c.low, 100 * c.high, color=f"C{j}", alpha=0.2, lw=0)
+        ax.set_xscale("log")
+        ax.set_xlabel("number of samples $n$")
+        if k == 0:
+            ax.set_ylabel("occurrence (%), 95% Wilson band")
+        ax.set_ylim(-2, 102)
+        ax.set_title(title)
+    fig.tight_layout()
+    legend(axes[0][0], "below", ncol=2)
+    return fig
+
+
+_MATRIX_UNITS = {"p": " psi", "V": " m/s"}
+
+
+def occurrence_over_matrix(tables, titles: Sequence[str]):
+    """An outcome's occurrence (%) over two axes of the operating matrix
+    (:class:`~brakelib.studies.propensity.MatrixOccurrence` with axes (x, lines), pooled
+    over the others), one panel per table: the first axis along x, one line per value
+    of the second, with 95% Wilson intervals as bars. Read across a panel for how the
+    friction level (say) drives the occurrence, down the lines for the pressure."""
+    fig, axes = plt.subplots(1, len(tables), figsize=(min(8.2, 4.1 * len(tables)), 3.9), squeeze=False, sharey=True)
+    for k, (ax, t, title) in enumerate(zip(axes[0], tables, titles)):
+        if len(t.axes) != 2:
+            raise ValueError(f"occurrence_over_matrix: needs two axes per table, got {t.axes}")
+        x, lines = t.values
+        for j, v in enumerate(lines):
+            occ = 100 * t.occurrence[:, j]
+            err = np.vstack([occ - 100 * t.ci_low[:, j], 100 * t.ci_high[:, j] - occ])
+            ax.errorbar(x, occ, yerr=err, fmt="-o", ms=3.5, lw=1.2, capsize=2,
+                        color=plt.cm.viridis(0.9 * j / max(1, lines.size - 1)),
+                        label=f"{t.axes[1]} = {v:g}{_MATRIX_UNITS.get(t.axes[1], '')}")
+        ax.set_xlabel(label(t.axes[0]))
+        if k == 0:
+            ax.set_ylabel(f"{t.outcome.replace('_', ' ')} (%)")
+        ax.set_ylim(-2, 102)
+        ax.set_title(title)
+    fig.tight_layout()
+    legend(axes[0][0], "below", ncol=min(5, len(tables[0].values[1])))
+    return fig
+
+
+def sobol_ranking(table, outputs: Sequence[str], titles: Sequence[str]):
+    """First-order (S1) and total (ST) Sobol indices of each output
+    (:class:`~brakelib.studies.sensitivity.SobolTable`), one panel per output, the
+    parameters ranked by ST (largest on top) with 95% bootstrap intervals: ST much
+    above S1 means the parameter acts through interactions."""
+    fig, axes = plt.subplots(1, len(outputs), figsize=(min(8.2, 3.9 * len(outputs)), 3.9), squeeze=False)
+    for ax, out, title in zip(axes[0], outputs, titles):
+        idx = table.indices.get(out)
+        if idx is None:
+            ax.text(0.5, 0.5, f"undefined:\n{table.reasons.get(out, '')}", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=9, wrap=True)
+            ax.set_axis_off()
+            continue
+        names = table.ranking(out)[::-1]
+        y = np.arange(len(names))
+        for dy, attr, colour, name in ((0.18, "ST", "C0", "total index $S_T$"), (-0.18, "S1", "C1", "first-order index $S_1$")):
+            val = np.array([getattr(idx[n], attr) for n in names])
+            lo = np.array([getattr(idx[n], attr + "_low") for n in names])
+            hi = np.array([getattr(idx[n], attr + "_high") for n in names])
+            ax.barh(y + dy, val, height=0.34, color=colour, label=name,
+                    xerr=np.vstack([np.clip(val - lo, 0, None), np.clip(hi - val, 0, None)]), capsize=2)
+        ax.set_yticks(y, names)
+        ax.set_xlim(-0.05, 1.05)
+        ax.set_xlabel("Sobol index (–)")
+        ax.set_title(title)
+    fig.tight_layout()
+    legend(axes[0][0], "below", ncol=2)
+    return fig

@@ -14,8 +14,10 @@ from .validate import check_output_path, integer, number
 _CHOICES = ("instability", "stiffness_coupling", "negative_sliding", "chaos", "closed-form", "all")
 #: Rough cost of the closed-form outcomes on 2 cores, s per sample (for the estimate).
 _CLOSED_S_PER_SAMPLE = 3e-5
-#: Measured chaos rate of the real brake at the default horizons on 2 cores, samples/s.
-_CHAOS_SAMPLES_PER_S = 0.18
+#: Chaos rate at the default horizons on 2 cores with the kernels compiled, samples/s,
+#: rounded down from those measured on 2026-12-18: the README's brake 23 (1000 samples
+#: in 43 s), the real brake at 10% damping under the book's scatter 27 (256 in 9.3 s).
+_CHAOS_SAMPLES_PER_S = 20.0
 
 
 def _outcomes(choice: str) -> tuple[str, ...]:
@@ -34,21 +36,12 @@ def _plot(result, path: str, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for name, c in result.convergence.items():
-        if c.n.size == 0:
-            continue
-        line, = ax.plot(c.n, 100 * c.estimate, label=name, lw=1.5)
-        ax.fill_between(c.n, 100 * c.low, 100 * c.high, color=line.get_color(), alpha=0.2, lw=0)
-    ax.set_xscale("log")
-    ax.set_xlabel("number of samples")
-    ax.set_ylabel("occurrence (%), 95% Wilson band")
-    ax.set_ylim(-2, 102)
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=9, loc="best")
-    fig.tight_layout()
+    from brakelib.book import plotting
+
+    plotting.use_style()
+    fig = plotting.propensity_convergence([result], [title])
     try:
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
 
@@ -83,8 +76,9 @@ def _propensity(args: argparse.Namespace) -> None:
                 "chunk": args.chunk}
     if "chaos" in outcomes:
         rate = _CHAOS_SAMPLES_PER_S * 650.0 / (args.transient_periods + args.total_periods)
-        _say(f"chaos for {n} samples in chunks of {args.chunk}: about {n / rate / 60:.1f} min on 2 cores (the real "
-             f"brake ran {_CHAOS_SAMPLES_PER_S} samples/s at 150 + 500 periods); an ETA follows each chunk")
+        _say(f"chaos for {n} samples in chunks of {args.chunk}: about {n / rate:.0f} s on 2 cores (the real "
+             f"brake ran {_CHAOS_SAMPLES_PER_S:g} samples/s at 150 + 500 periods, kernels compiled); an ETA follows "
+             "each chunk")
         last = [-math.inf]
 
         def on_chunk(done, total, secs):

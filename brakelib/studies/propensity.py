@@ -18,9 +18,12 @@ and the robust suppression table (:mod:`brakelib.studies.robust`).
 Cost (measured on 2 shared cores of an AMD EPYC, numba kernels cached): the three
 closed-form outcomes of 10^5 samples of the real brake with 5 scattered parameters,
 a correlation and a 3-cell matrix take 3.2-3.7 s (sampling 0.5 s, the batched 4 x 4
-eigenvalues 1.4-1.9 s, eq. (19) 0.01 s, eq. (21)'s compiled kernel 1.3 s). The chaos outcome of the real brake (default horizons, 150 + 500 squeal
-periods) ran at 0.18 samples per second (32 samples in 175 s, chunks of 16), i.e. about
-90 min for 1000 samples; shorter horizons scale it down proportionally.
+eigenvalues 1.4-1.9 s, eq. (19) 0.01 s, eq. (21)'s compiled kernel 1.3 s). The chaos
+outcome (default horizons, 150 + 500 squeal periods, chunks of 16, kernels compiled)
+ran at 23 samples per second for the README's brake (1000 samples in 43 s) and 27 for
+the real brake at 10% damping under the book's scatter (256 in 9.3 s), 2026-12-18;
+shorter horizons scale it down proportionally. (An earlier figure here, 0.18 samples
+per second, timed 32 samples together with the batch kernel's compilation.)
 """
 from __future__ import annotations
 
@@ -31,13 +34,31 @@ from typing import Callable, Sequence
 import numpy as np
 
 from brakelib.model.params import Params
-from brakelib.studies.occurrence import Convergence, Occurrence, convergence, occurrence
+from brakelib.studies.occurrence import Convergence, Occurrence, convergence, occurrence, wilson_interval
 from brakelib.studies.scatter import Samples, Scatter, sample
 
-__all__ = ["OUTCOMES", "CLOSED_FORM", "PropensityResult", "propensity"]
+__all__ = ["OUTCOMES", "CLOSED_FORM", "PropensityResult", "MatrixOccurrence", "propensity"]
 
 OUTCOMES = ("instability", "stiffness_coupling", "negative_sliding", "chaos")
 CLOSED_FORM = OUTCOMES[:3]
+
+
+@dataclass(frozen=True)
+class MatrixOccurrence:
+    """One outcome's occurrence over some axes of the operating matrix, pooled over the
+    others (their cells' samples added up): ``axes`` the axis names, ``values`` one
+    array of values per axis, and arrays of shape (len(values[0]), len(values[1]), ...):
+    ``k`` samples with the outcome, ``n`` samples with a verdict, ``occurrence`` k / n
+    and its 95% Wilson interval ``ci_low``, ``ci_high`` (NaN where n = 0)."""
+
+    outcome: str
+    axes: tuple[str, ...]
+    values: tuple[np.ndarray, ...]
+    k: np.ndarray
+    n: np.ndarray
+    occurrence: np.ndarray
+    ci_low: np.ndarray
+    ci_high: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -75,6 +96,28 @@ class PropensityResult:
         if self.chaos is not None and self.chaos.store:
             d["store"] = self.chaos.store
         return d
+
+    def by_matrix(self, outcome: str, axes: Sequence[str]) -> MatrixOccurrence:
+        """The occurrence of ``outcome`` over the matrix axes ``axes`` (in that order),
+        pooled over the other axes; ValueError for an outcome not computed or an axis
+        not in the matrix."""
+        if outcome not in self.outcomes:
+            raise ValueError(f"outcome={outcome!r}: not computed here; computed: {', '.join(self.outcomes)}")
+        names = list(self.cells[0]["cell"]) if self.cells else []
+        bad = [a for a in axes if a not in names]
+        if bad or not axes:
+            raise ValueError(f"axes={list(axes)!r}: must be among the matrix axes ({', '.join(names) or 'no matrix'})")
+        values = tuple(np.array(sorted({c["cell"][a] for c in self.cells})) for a in axes)
+        k, n = np.zeros(tuple(v.size for v in values)), np.zeros(tuple(v.size for v in values))
+        for c in self.cells:
+            at = tuple(int(np.searchsorted(v, c["cell"][a])) for v, a in zip(values, axes))
+            k[at] += c["outcomes"][outcome]["k"]
+            n[at] += c["outcomes"][outcome]["n"]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            occ = np.where(n > 0, k / np.maximum(n, 1), np.nan)
+            lo, hi = wilson_interval(k, np.maximum(n, 1))
+        return MatrixOccurrence(outcome, tuple(axes), values, k.astype(int), n.astype(int), occ,
+                                np.where(n > 0, lo, np.nan), np.where(n > 0, hi, np.nan))
 
     def text(self) -> str:
         lines = [o.text() for o in self.outcomes.values()]
