@@ -38,8 +38,14 @@ def test_report_for_a_brake_that_is_not_the_papers(tmp_path):
     (["report", "--preset", "real", "--lyapunov-periods", "-5"], "lyapunov_periods=-5.0: must be a finite number > 0"),
     (["report", "--preset", "real", "--section-points", "many"], "--section-points 'many': not an integer"),
     (["report", "--preset", "real", "--mu-range", "0.9", "0.5"], "mu_range=(0.9, 0.5)"),
+    (["report", "--preset", "real", "--samples", "100"], "--samples: the propensity section's samples; add --scatter"),
+    (["report", "--preset", "real", "--scatter", "no/such/scatter.toml"], "--scatter no/such/scatter.toml"),
+    (["report", "--preset", "real", "--scatter", "SCATTER", "--samples", "3"], "propensity_samples=3"),
 ])
 def test_report_bad_options_exit_2_naming_them(argv, message, capsys, tmp_path):
+    scatter = tmp_path / "scatter.toml"
+    scatter.write_text("[k_H]\ndistribution = 'lognormal'\ncov = 0.2\n")
+    argv = [str(scatter) if a == "SCATTER" else a for a in argv]
     assert main(argv + ["--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
@@ -65,3 +71,26 @@ def test_report_branch_diagram_locates_the_hopf_point(tmp_path):
 
     assert growth(hb[0] - 1e-5) < 0 < growth(hb[0] + 1e-5)
     assert (tmp_path / "f" / "branches.png").is_file() and "7. Branches by continuation" in res.index.read_text()
+
+
+def test_report_propensity_section_matches_the_study(tmp_path):
+    """Section 8 (``report --scatter``): the occurrences it shows and stores are those of
+    ``brakelib.studies.propensity.propensity`` for the same scatter and samples, with
+    its figures written and linked."""
+    from brakelib.book.brake_report import _propensity_section
+    from brakelib.studies.propensity import CLOSED_FORM, propensity
+    from brakelib.studies.scatter import scatter_from_mapping
+
+    brake = brakelib.real()
+    sc = scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.3},
+                               "matrix": {"mu_s": [0.3, 0.5, 0.8], "p": [5.0, 20.0]}}, brake)
+    stems = []
+    body, summary = _propensity_section(brake, sc, 512, lambda fig, stem, caption, data: stems.append(stem),
+                                        lambda rows: "".join(f"<tr>{k}: {v}</tr>" for k, v in rows))
+    ref = propensity(brake, sc, 512, CLOSED_FORM, matrix=True)
+    for o in CLOSED_FORM:
+        r = ref.outcomes[o]
+        assert summary["outcomes"][o]["k"] == r.k and summary["outcomes"][o]["n"] == 512
+        assert f"{o.replace('_', ' ')}: {100 * r.occurrence:.1f}% [{100 * r.ci_low:.1f}, {100 * r.ci_high:.1f}]" in body
+    assert stems == ["propensity_convergence", "propensity_matrix"]
+    assert summary["computed"] and summary["robust_suppression"] and "k_H" in summary["sobol"]["mu_crit_19"]

@@ -14,7 +14,12 @@ standalone HTML page with its figures and data files in its own folder.
 7. the branch diagram over mu_s by numerical continuation
    (:func:`brakelib.dynamics.continuation.analyse`): the equilibrium with its Hopf
    points, the cycle born at each, its folds, period doublings and Neimark-Sacker
-   points (stable solid, unstable dashed), over the bifurcation diagram of 4.
+   points (stable solid, unstable dashed), over the bifurcation diagram of 4;
+8. with a scatter file (``scatter=``), how often it squeals
+   (:func:`brakelib.studies.propensity.propensity`): the occurrence of instability,
+   stiffness coupling and negative sliding with 95% Wilson intervals (over the
+   file's operating matrix if it has one), their convergence, the Sobol indices of
+   the smooth outputs and the robust suppression table.
 
 Horizons are counted in sprag-mode periods 2 pi sqrt(m_a / k_a), so the same
 options serve a 1 Hz and a 3 kHz brake. The folder holds ``index.html``, one PNG
@@ -63,17 +68,19 @@ class ReportSettings:
     suppression_parameters: tuple[str, ...] | None = None
     branch_points: int = 400
     branch_doublings: int = 1
+    propensity_samples: int = 10_000
 
     def __post_init__(self):
         for name in ("transient_periods", "lyapunov_periods", "onset_tol", "target"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r}: must be a finite number > 0")
-        for name, lo in (("section_points", 8), ("bifurcation_steps", 2), ("bifurcation_points", 8),
-                         ("branch_points", 0), ("branch_doublings", 0)):
+        for name, lo, hi in (("section_points", 8, 100_000), ("bifurcation_steps", 2, 100_000),
+                             ("bifurcation_points", 8, 100_000), ("branch_points", 0, 100_000),
+                             ("branch_doublings", 0, 100_000), ("propensity_samples", 16, 10_000_000)):
             v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= 100_000:
-                raise ValueError(f"{name}={v!r}: must be an integer in [{lo}, 100000]")
+            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+                raise ValueError(f"{name}={v!r}: must be an integer in [{lo}, {hi}]")
         if self.mu_range is not None:
             lo, hi = self.mu_range
             if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
@@ -88,7 +95,7 @@ class ReportSettings:
         return replace(self, transient_periods=self.transient_periods / 4, lyapunov_periods=self.lyapunov_periods / 4,
                        section_points=max(64, self.section_points // 4), bifurcation_steps=max(6, self.bifurcation_steps // 2),
                        onset_tol=max(self.onset_tol, 0.02), branch_points=min(self.branch_points, 200),
-                       branch_doublings=0)
+                       branch_doublings=0, propensity_samples=max(1024, self.propensity_samples // 4))
 
 
 @dataclass
@@ -138,10 +145,51 @@ def _sound(params, name: str, figure) -> str:
     return audio.audio_html(snd, snd.caption())
 
 
+def _propensity_section(params: Params, scatter, n: int, figure, table) -> tuple[str, dict]:
+    """Section 8's HTML (figures through ``figure``) and its summary: the closed-form
+    outcomes of ``n`` samples of ``scatter`` (over its matrix, if any), Sobol indices
+    and robust suppression (instability at the brake's own mu_s)."""
+    from brakelib.book import plotting
+    from brakelib.studies.propensity import CLOSED_FORM, propensity
+
+    matrix = bool(scatter.matrix.axes)
+    res = propensity(params, scatter, n, CLOSED_FORM, matrix=matrix, sobol=bool(scatter.names), robust=True)
+    parts = [f"<p>{n} brakes drawn from the scatter file ({html.escape(', '.join(scatter.names) or 'no parameter')}"
+             + (f"; over its operating matrix of {scatter.matrix.n_cells} cells" if matrix else "")
+             + ") by scrambled Sobol sampling (seed 0); 95% Wilson intervals.</p>",
+             table([(o.replace("_", " "), f"{100 * r.occurrence:.1f}% [{100 * r.ci_low:.1f}, {100 * r.ci_high:.1f}] "
+                     f"of {r.n}") for o, r in res.outcomes.items()])]
+    figure(plotting.propensity_convergence([res], [""]), "propensity_convergence",
+           "Running estimate of each occurrence against the number of samples, with its 95% Wilson band.",
+           {f"{k}_{c}": getattr(v, c) for k, v in res.convergence.items() for c in ("n", "estimate", "low", "high")})
+    axes = list(scatter.matrix.axes)
+    if matrix:
+        pair = tuple(axes[:2]) if len(axes) >= 2 else (axes[0],)
+        t = res.by_matrix("instability", pair)
+        if len(pair) == 2:
+            figure(plotting.occurrence_over_matrix([t], [""]), "propensity_matrix",
+                   f"Occurrence of instability against {pair[0]}, one line per {pair[1]} (pooled over the other "
+                   "matrix axes), with 95% Wilson intervals.",
+                   {"x": np.repeat(t.values[0], t.values[1].size), "line": np.tile(t.values[1], t.values[0].size),
+                    "occurrence": t.occurrence.ravel(), "ci_low": t.ci_low.ravel(), "ci_high": t.ci_high.ravel()})
+        else:
+            parts.append(table([(f"instability at {pair[0]} = {v:g}", f"{100 * o:.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]")
+                                for v, o, lo, hi in zip(t.values[0], t.occurrence, t.ci_low, t.ci_high)]))
+    if res.sobol is not None:
+        parts.append("<p>Sobol indices (first order S1, total ST, 95% bootstrap half-widths), ranked by ST:</p>"
+                     f"<pre>{html.escape(res.sobol.text())}</pre>")
+    if res.robust:
+        parts.append(f"<p>Robust suppression: the change of each parameter's mean that keeps instability below "
+                     f"{100 * res.robust[0].target:g}% at 95% confidence, beside eq. (19)'s deterministic change:</p>"
+                     f"<pre>{html.escape(chr(10).join(r.text() for r in res.robust))}</pre>")
+    return "".join(parts), {"computed": True, **res.as_dict(), "scatter": scatter.with_means(params).as_dict()}
+
+
 def brake_report(params: Params, folder: str | Path, settings: ReportSettings = ReportSettings(),
-                 title: str | None = None, progress=None) -> ReportResult:
+                 title: str | None = None, progress=None, scatter=None) -> ReportResult:
     """Run the analyses listed in the module docstring for ``params`` and write
-    ``folder/index.html`` with its figures, data files and ``summary.json``."""
+    ``folder/index.html`` with its figures, data files and ``summary.json``;
+    ``scatter`` (a :class:`~brakelib.studies.scatter.Scatter`) adds section 8."""
     import matplotlib.pyplot as plt
 
     from brakelib.book import plotting
@@ -314,6 +362,17 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
             branch_summary = {"computed": False, "reason": why}
         res.seconds["branches"] = time.perf_counter() - t0
 
+    propensity_summary: dict[str, Any] = {"computed": False}
+    if scatter is not None:
+        t0 = time.perf_counter()
+        say(f"how often it squeals: {settings.propensity_samples} samples of the scatter")
+        mark = len(sections)  # figure() appends to sections: move the section's figures below its text
+        body, propensity_summary = _propensity_section(params, scatter, settings.propensity_samples, figure, table)
+        figs = sections[mark:]
+        del sections[mark:]
+        sections.append("<h2>8. How often will it squeal? (propensity under scatter)</h2>" + body + "".join(figs))
+        res.seconds["propensity"] = time.perf_counter() - t0
+
     res.summary = _finite({
         "name": name, "params": {k: getattr(params, k) for k in params.__dataclass_fields__},
         "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
@@ -331,6 +390,7 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
             {"parameter": r.parameter, "decrease_pct": r.decrease_pct, "increase_pct": r.increase_pct, "note": r.reason}
             for r in tab.rows]},
         "branches": branch_summary,
+        "propensity": propensity_summary,
         "figures": [{"png": f"{s}.png", "caption": c, "data": d} for s, c, d in figures],
         "seconds": res.seconds,
     })

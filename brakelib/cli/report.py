@@ -34,6 +34,8 @@ def _report(args: argparse.Namespace) -> None:
         text = getattr(args, key)
         if text is not None:
             kw[key] = _number(opt, text, integer)
+    if args.samples is not None:
+        kw["propensity_samples"] = _number("--samples", args.samples, True)
     if args.mu_range:
         kw["mu_range"] = (_number("--mu-range", args.mu_range[0]), _number("--mu-range", args.mu_range[1]))
     try:
@@ -42,11 +44,21 @@ def _report(args: argparse.Namespace) -> None:
         raise UsageError(str(e)) from None
     if args.quick:
         settings = settings.quick()
+    scatter = None
+    if args.scatter:
+        from brakelib.studies.scatter import read_scatter
+
+        try:
+            scatter = read_scatter(args.scatter, prm)
+        except ValueError as e:
+            raise UsageError(f"--scatter {args.scatter}: {e}") from None
+    elif args.samples is not None:
+        raise UsageError("--samples: the propensity section's samples; add --scatter FILE")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UsageError(f"--out {folder}: {e.strerror}") from None
-    res = brake_report(prm, folder, settings, title=name,
+    res = brake_report(prm, folder, settings, title=name, scatter=scatter,
                        progress=lambda msg: print(f"report: {msg} ...", file=sys.stderr, flush=True))
     total = sum(res.seconds.values())
     print(f"report: {res.summary['verdict']}")
@@ -67,4 +79,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="mu_s range of the diagram and onset search (default 0.7-1.1 x mu_s)")
     p.add_argument("--target", metavar="MU", help="mu_crit the suppression table aims for (default 1.0)")
     p.add_argument("--dt", metavar="S", help="RK4 step in s (default: the library's for the brake)")
+    p.add_argument("--scatter", metavar="SCATTER.toml",
+                   help="add section 8, how often it squeals under this scatter file (as `brakelib propensity`)")
+    p.add_argument("--samples", metavar="N", help="the propensity section's samples (default 10000; with --scatter)")
     p.set_defaults(func=_report)
