@@ -11,6 +11,7 @@ chapters:
   - file: book/contact
   - file: book/bifurcation_analysis
   - file: book/suppression
+  - file: book/propensity
   - file: book/report
   - file: book/api
   - file: book/references
