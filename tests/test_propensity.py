@@ -265,6 +265,10 @@ def test_bad_scatter_file_exit_2_one_line(tmp_path, capsys, text, needle):
     (["--resume"], "--resume"),
     (["--store", "x.zarr"], "--store"),
     (["--scatter", "/nonexistent.toml"], "nonexistent"),
+    (["--outcome", "all", "--workers", "0"], "--workers=0"),
+    (["--outcome", "all", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler needs --backend dask"),
+    (["--workers", "2"], "--workers: where the chaos samples run"),
+    (["--backend", "dask"], "--backend: where the chaos samples run"),
 ])
 def test_bad_options_exit_2_one_line(tmp_path, capsys, argv, needle):
     f = tmp_path / "s.toml"
@@ -326,3 +330,25 @@ def test_chaos_store_resume_bit_identical(tmp_path):
 
     with pytest.raises(StoreMismatch):
         propensity(brake, sc, 6, ("chaos",), seed=2, store=str(tmp_path / "b.zarr"), resume=True, chaos_kw=kw)
+
+
+def test_chaos_on_a_process_pool_and_on_dask_is_bit_identical_to_in_process():
+    # the chunks as tasks of 2 local processes and of a 2-worker Dask LocalCluster, one
+    # thread each, against one process on every thread: the same values, bit for bit,
+    # and one progress call per chunk
+    from brakelib.dynamics.system import Periods
+
+    brake = brakelib.real().with_damping(0.1)
+    sc = scatter_from_mapping({"mu_s": {"distribution": "normal", "cov": 0.1},
+                               "k_H": {"distribution": "lognormal", "cov": 0.2}}, brake)
+    kw = {"t_transient": Periods(10), "t_total": Periods(40), "chunk": 2}
+    ref = propensity(brake, sc, 5, ("chaos",), seed=4, chaos_kw=kw).chaos
+    for extra in ({"n_workers": 2}, {"backend": "dask", "n_workers": 2}):
+        calls = []
+        got = propensity(brake, sc, 5, ("chaos",), seed=4,
+                         chaos_kw={**kw, **extra, "on_chunk": lambda d, t, s: calls.append((d, t))}).chaos
+        assert np.array_equal(got.lambda1.view(np.int64), ref.lambda1.view(np.int64)), extra
+        assert np.array_equal(got.status, ref.status) and np.array_equal(got.chaotic, ref.chaotic), extra
+        assert sorted(calls)[-1] == (5, 5) and len(calls) == 3, (extra, calls)
+    with pytest.raises(ValueError, match="backend="):
+        propensity(brake, sc, 2, ("chaos",), chaos_kw={**kw, "backend": "slurm"})

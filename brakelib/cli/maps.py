@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from . import UsageError, add_param_options, emit, params_from_args
+from .validate import add_backend_options, backend_client
 
 
 def _axis(flag: str, spec) -> tuple[str, np.ndarray]:
@@ -105,25 +106,9 @@ def _map(args) -> None:
             raise UsageError(f"{flag}={v!r}: must be {'>= 0' if zero_ok else '> 0'} (s)")
     if args.n_points < 4:
         raise UsageError(f"--n-points={args.n_points}: must be >= 4")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers={args.workers}: must be >= 1")
-    if args.scheduler and args.backend != "dask":
-        raise UsageError("--scheduler needs --backend dask")
     if not str(args.store).rstrip("/").endswith(".zarr"):
         raise UsageError(f"--store {args.store}: must end in .zarr")
-    client = None
-    if args.backend == "dask":
-        try:
-            import distributed  # noqa: F401
-        except ImportError:
-            raise UsageError("--backend dask needs the 'distributed' package") from None
-        if args.scheduler:
-            from distributed import Client
-
-            try:
-                client = Client(args.scheduler, timeout="10s")
-            except OSError as e:
-                raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({e})") from None
+    client = backend_client(args)
     # SIGTERM (a batch system's stop, a closing session) ends like Ctrl-C: what is done stays stored
     signal.signal(signal.SIGTERM, lambda *a: sys.exit(143))
     progress = _Progress(x.size * y.size, quiet=args.json)
@@ -190,10 +175,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--store", required=True, metavar="FILE.zarr", help="the Zarr store the points stream to")
     p.add_argument("--resume", action="store_true",
                    help="continue an existing store of the same map: compute only missing or failed points")
-    p.add_argument("--backend", choices=["local", "dask"], default="local")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786")
-    p.add_argument("--workers", type=int, default=None,
-                   help="local processes, or workers of a temporary Dask LocalCluster (default: CPU count)")
+    add_backend_options(p, "the points")
     p.add_argument("--t-transient", type=float, default=None, help="discarded time, s (default 150 periods)")
     p.add_argument("--t-total", type=float, default=None, help="averaging time, s (default 500 periods)")
     p.add_argument("--dt", type=float, default=None, help="RK4 step, s (default each point's default_dt)")

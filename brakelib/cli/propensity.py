@@ -9,7 +9,7 @@ import sys
 import time
 
 from . import UsageError, add_param_options, emit, params_from_args
-from .validate import check_output_path, integer, number
+from .validate import add_backend_options, backend_client, check_output_path, integer, number
 
 _CHOICES = ("instability", "stiffness_coupling", "negative_sliding", "chaos", "closed-form", "all")
 #: Rough cost of the closed-form outcomes on 2 cores, s per sample (for the estimate).
@@ -68,12 +68,16 @@ def _propensity(args: argparse.Namespace) -> None:
         raise UsageError(f"--matrix: --scatter {args.scatter} has no [matrix] table (e.g. [matrix] p = [5.0, 10.0])")
     if args.sobol and not scatter.names:
         raise UsageError(f"--sobol: --scatter {args.scatter} scatters no parameter")
+    if (args.backend != "local" or args.workers is not None) and "chaos" not in outcomes:
+        raise UsageError(f"--{'backend' if args.backend != 'local' else 'workers'}: where the chaos samples run; "
+                         "add --outcome chaos (or all)")
+    client = backend_client(args)
     n = args.samples
     if any(o != "chaos" for o in outcomes):
         est = n * _CLOSED_S_PER_SAMPLE
         _say(f"{n} samples, closed-form outcomes (about {max(est, 0.1):.1f} s on 2 cores)")
     chaos_kw = {"t_transient": Periods(args.transient_periods), "t_total": Periods(args.total_periods),
-                "chunk": args.chunk}
+                "chunk": args.chunk, "backend": args.backend, "client": client, "n_workers": args.workers}
     if "chaos" in outcomes:
         rate = _CHAOS_SAMPLES_PER_S * 650.0 / (args.transient_periods + args.total_periods)
         _say(f"chaos for {n} samples in chunks of {args.chunk}: about {n / rate:.0f} s on 2 cores (the real "
@@ -144,6 +148,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="chaos: averaging time of lambda_1, squeal periods")
     p.add_argument("--chunk", type=integer("--chunk", lo=1, hi=4096), default=16,
                    help="chaos: samples per compiled parallel call (and per store chunk)")
+    add_backend_options(p, "the chaos samples' chunks")
     p.add_argument("--plot", metavar="FILE.png", help="draw the convergence of each occurrence with its 95%% band; "
                    "default: none")
     p.set_defaults(func=_propensity)

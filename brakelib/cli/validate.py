@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 from brakelib.model.params import FIELDS
 
-__all__ = ["UsageError", "number", "integer", "finite", "parse_set", "read_params_file", "ParamChanges",
+__all__ = ["UsageError", "add_backend_options", "backend_client", "number", "integer", "finite", "parse_set", "read_params_file", "ParamChanges",
            "check_output_path", "EXTRA_NAMES", "allowed", "SWEEPABLE", "MAX_FILE_BYTES"]
 
 #: Names accepted by ``--set`` and parameter files besides the fields of Table 1,
@@ -264,3 +264,37 @@ def check_output_path(option: str, path: str | None, suffixes: tuple[str, ...] |
         raise UsageError(f"{option} {path}: file is not writable")
     if not os.path.exists(path) and not os.access(parent, os.W_OK | os.X_OK):
         raise UsageError(f"{option} {path}: directory {parent} is not writable")
+
+
+def add_backend_options(p: argparse.ArgumentParser, what: str) -> None:
+    """``--backend``, ``--scheduler`` and ``--workers`` (where ``what`` runs), as
+    ``brakelib map`` and ``brakelib propensity`` take them."""
+    p.add_argument("--backend", choices=["local", "dask"], default="local",
+                   help=f"where {what} run: this machine, or a Dask cluster")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local processes, or workers of a temporary Dask LocalCluster (default: CPU count)")
+
+
+def backend_client(args: argparse.Namespace):
+    """Check ``--backend``/``--scheduler``/``--workers`` (:func:`add_backend_options`);
+    the connected ``distributed.Client`` for ``--scheduler``, else None. UsageError for
+    a bad combination, a missing ``distributed`` or a scheduler that does not answer."""
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers={args.workers}: must be >= 1")
+    if args.scheduler and args.backend != "dask":
+        raise UsageError("--scheduler needs --backend dask")
+    if args.backend != "dask":
+        return None
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise UsageError("--backend dask needs the 'distributed' package") from None
+    if not args.scheduler:
+        return None
+    from distributed import Client
+
+    try:
+        return Client(args.scheduler, timeout="10s")
+    except OSError as e:
+        raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({e})") from None

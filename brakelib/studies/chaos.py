@@ -17,21 +17,31 @@ for bit, as an uninterrupted run's. (The store API is that of the maps; only the
 differs: the maps run one point per task through the sweep pool, here a chunk runs as
 one compiled call.)
 
+Where the chunks run (``backend``): by default in this process, each chunk one compiled
+call parallel over its samples (numba threads on every core). With ``n_workers`` (a
+local pool of processes) or ``backend="dask"`` (a Dask cluster: ``client``, a
+``distributed.Client`` or a scheduler address, or a temporary ``LocalCluster`` of
+``n_workers`` processes) the chunks are the tasks of :func:`brakelib.dynamics.sweep.sweep`,
+each run on one thread of its worker; a lost worker's chunk is rerun. Every backend gives
+the same values, bit for bit (each sample's arithmetic is its own).
+
 A sample whose trajectory escapes to infinity is ``unbounded``; one that fails (a step
 below the minimum) is ``failed``, its one-line error in the store's ``message``. Both
-have no verdict and are left out of the occurrence.
+have no verdict and are left out of the occurrence; a chunk whose task fails as a whole
+(its worker lost too often) marks each of its samples failed with that message.
 """
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import partial
 from typing import Callable
 
 import numpy as np
 
 from brakelib.dynamics.lyapunov import lyapunov_batch
 from brakelib.dynamics.store import STATUS_CODES, SweepStore, Variable, open_store
-from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, Outcome, one_line
+from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, Outcome, one_line, sweep
 from brakelib.dynamics.system import Periods
 
 __all__ = ["CHAOS_VARIABLES", "ChaosResult", "chaos_outcomes", "DEFAULT_TRANSIENT", "DEFAULT_TOTAL"]
@@ -83,9 +93,20 @@ def _run_chunk(params, idx, kw) -> list[Outcome]:
     return [Outcome(int(i), UNBOUNDED if s is None else OK, _point(s)) for i, s in zip(idx, specs)]
 
 
+def _chunk_task(items, kw, threads: int | None = None) -> list[Outcome]:
+    """One chunk, ``items`` its (index, Params) pairs, as a task of a process pool or a
+    Dask worker: the batch call on ``threads`` numba threads (None: numba's default)."""
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    return _run_chunk([p for _, p in items], [i for i, _ in items], kw)
+
+
 def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL, *, chunk: int = 16,
                    store=None, resume: bool = False, identity: dict | None = None,
-                   on_chunk: Callable[[int, int, float], None] | None = None, rtol: float | None = None) -> ChaosResult:
+                   on_chunk: Callable[[int, int, float], None] | None = None, rtol: float | None = None,
+                   backend: str = "local", client=None, n_workers: int | None = None) -> ChaosResult:
     """lambda_1 and the chaos verdict of every sample (see the module docstring).
 
     ``samples``: :class:`~brakelib.studies.scatter.Samples`; horizons in s or
@@ -93,32 +114,52 @@ def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL
     ``store``/``resume``/``identity`` the resumable store (``identity``: what makes
     the run, recorded and compared on resume); ``on_chunk(done, total, seconds)``
     after each chunk (progress; an exception there stops the run, the store keeps
-    what is done); ``rtol`` the adaptive engine's tolerance (default its own).
+    what is done); ``rtol`` the adaptive engine's tolerance (default its own);
+    ``backend`` "local" or "dask", ``client`` and ``n_workers`` where the chunks run
+    (module docstring). ValueError for an unknown backend or ``n_workers`` < 1.
     """
+    if backend not in ("local", "dask"):
+        raise ValueError(f"backend={backend!r}: must be 'local' or 'dask'")
+    if n_workers is not None and int(n_workers) < 1:
+        raise ValueError(f"n_workers={n_workers!r}: must be >= 1")
     t0 = time.perf_counter()
     n = samples.n
     kw = dict(t_transient=t_transient, t_total=t_total, rtol=rtol)
     chunk = max(1, int(chunk))
+    in_process = backend == "local" and n_workers is None
 
     def loop(todo, record):
-        done = 0
+        chunks, done = [], [0]
         for a in range(0, len(todo), chunk):
-            idx = todo[a:a + chunk]
-            params = []
-            bad = []
-            for i in idx:
+            items = []
+            for i in todo[a:a + chunk]:
                 try:
-                    params.append(samples.params(int(i)))
+                    items.append((int(i), samples.params(int(i))))
                 except ValueError as e:
-                    bad.append(Outcome(int(i), FAILED, None, one_line(e)))
-            good = [int(i) for i in idx if int(i) not in {o.index for o in bad}]
-            outs = _run_chunk(params, good, kw) if params else []
-            for o in bad + outs:
+                    record(Outcome(int(i), FAILED, None, one_line(e)))
+                    done[0] += 1
+            if items:
+                chunks.append(items)
+
+        def finished(items, outs):
+            for o in outs:
                 record(o)
-            done += len(idx)
+            done[0] += len(items)
             if on_chunk is not None:
-                on_chunk(done, len(todo), time.perf_counter() - t0)
-        return done
+                on_chunk(done[0], len(todo), time.perf_counter() - t0)
+
+        if in_process:
+            for items in chunks:
+                finished(items, _chunk_task(items, kw))
+        else:
+            def unpack(out: Outcome):
+                items = chunks[out.index]
+                outs = out.value if out.status == OK else [Outcome(i, FAILED, None, out.message) for i, _ in items]
+                finished(items, outs)
+
+            sweep(partial(_chunk_task, kw=kw, threads=1), chunks, backend=backend, client=client,
+                  n_workers=n_workers, on_outcome=unpack)
+        return done[0]
 
     if store is None:
         lam, se = np.full(n, np.nan), np.full(n, np.nan)
