@@ -18,7 +18,7 @@ from brakelib.model.stability import full_eigenvalues, hopf_mu
 from brakelib.studies.linear import eigenvalues, linear_outputs
 from brakelib.studies.occurrence import convergence, occurrence, wilson_interval
 from brakelib.studies.propensity import propensity
-from brakelib.studies.robust import _occ, robust_change, robust_suppression
+from brakelib.studies.robust import _occ, change_under_scatter, robust_change, robust_suppression
 from brakelib.studies.scatter import sample, scatter_from_mapping
 from brakelib.studies.sensitivity import sobol_indices
 
@@ -182,6 +182,25 @@ def test_robust_change_without_scatter_is_the_deterministic_table2_change():
             assert r.pct == pytest.approx(r.deterministic_pct, rel=5e-3), r
             assert r.occurrence.k == 0 and r.criterion == "negative-sliding"
     assert rows[2].pct is None  # k_b decrease: not possible, in the paper and here
+
+
+def test_combined_change_under_vanishing_scatter_puts_mu_crit_at_its_target():
+    # the optimiser's combined change lifts the brake's own eq. (21) mu_crit to 1: its
+    # unscattered copies must slide negatively at mu_s = 1.02 and not at 0.98
+    from brakelib.design.suppression import smallest_combined_change
+
+    brake = brakelib.real().with_damping(0.1)
+    comb = smallest_combined_change(brake)
+    assert comb.feasible and comb.mu_crit == pytest.approx(1.0, abs=5e-3)
+    s = sample(scatter_from_mapping({"k_H": {"distribution": "normal", "cov": 1e-9}}, brake), brake, 64)
+    below = change_under_scatter(s, comb.changes_pct, "negative_sliding", mu_s=0.98)
+    above = change_under_scatter(s, comb.changes_pct, "negative_sliding", mu_s=1.02)
+    assert (below.k, above.k, above.n) == (0, 64, 64)
+    assert change_under_scatter(s, {}, "negative_sliding", mu_s=1.0).k == 64  # as built: mu_crit 0.334
+    with pytest.raises(ValueError, match="not a brake parameter"):
+        change_under_scatter(s, {"zeta_c": 10.0})
+    with pytest.raises(ValueError, match=r"changes_pct\['m_a'\]"):
+        change_under_scatter(s, {"m_a": -100.0})
 
 
 @pytest.mark.parametrize("kw, needle", [({"outcome": "chaos"}, "outcome="), ({"mu_s": -1.0}, "mu_s="),
@@ -352,3 +371,29 @@ def test_chaos_on_a_process_pool_and_on_dask_is_bit_identical_to_in_process():
         assert sorted(calls)[-1] == (5, 5) and len(calls) == 3, (extra, calls)
     with pytest.raises(ValueError, match="backend="):
         propensity(brake, sc, 2, ("chaos",), chaos_kw={**kw, "backend": "slurm"})
+
+
+def test_simulated_negative_sliding_against_eq21_far_from_its_threshold():
+    # far below the Hopf friction (0.2) the equilibrium is stable and the motion decays:
+    # steady sliding, zeta > 0; far above eq. (21)'s mu_crit (0.334 at 10% damping) the
+    # cycle reaches negative sliding: the simulated verdict must match eq. (21) on both,
+    # serially and on a 2-process pool alike
+    from brakelib.dynamics.system import Periods
+    from brakelib.studies.sliding import simulated_negative_sliding
+
+    brake = brakelib.real().with_damping(0.1)
+    for mu, expect in ((0.2, False), (0.8, True)):
+        b = brake.replace(mu_s=mu)
+        s = sample(scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.05}}, b), b, 4)
+        eq21 = linear_outputs(s.values).negative_sliding
+        got = simulated_negative_sliding(s, Periods(100), Periods(20))
+        assert got.negative.tolist() == [expect] * 4 == eq21.tolist(), (mu, got)
+        assert np.all(got.defined) and np.all((got.min_zeta < 0) == expect)
+        pool = simulated_negative_sliding(s, Periods(100), Periods(20), n_workers=2)
+        assert np.array_equal(pool.fraction, got.fraction)
+    with pytest.raises(ValueError, match="samples_per_period"):
+        simulated_negative_sliding(s, samples_per_period=2)
+    res = propensity(brake, scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.05}}, brake), 3,
+                     ("negative_sliding", "negative_sliding_simulated"),
+                     sliding_kw={"t_transient": Periods(100), "t_total": Periods(20)})
+    assert res.outcomes["negative_sliding_simulated"].k == res.outcomes["negative_sliding"].k == 3

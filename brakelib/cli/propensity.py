@@ -11,7 +11,8 @@ import time
 from . import UsageError, add_param_options, emit, params_from_args
 from .validate import add_backend_options, backend_client, check_output_path, integer, number
 
-_CHOICES = ("instability", "stiffness_coupling", "negative_sliding", "chaos", "closed-form", "all")
+_CHOICES = ("instability", "stiffness_coupling", "negative_sliding", "chaos", "negative_sliding_simulated",
+            "closed-form", "all")
 #: Rough cost of the closed-form outcomes on 2 cores, s per sample (for the estimate).
 _CLOSED_S_PER_SAMPLE = 3e-5
 #: Chaos rate at the default horizons on 2 cores with the kernels compiled, samples/s,
@@ -68,9 +69,9 @@ def _propensity(args: argparse.Namespace) -> None:
         raise UsageError(f"--matrix: --scatter {args.scatter} has no [matrix] table (e.g. [matrix] p = [5.0, 10.0])")
     if args.sobol and not scatter.names:
         raise UsageError(f"--sobol: --scatter {args.scatter} scatters no parameter")
-    if (args.backend != "local" or args.workers is not None) and "chaos" not in outcomes:
+    if (args.backend != "local" or args.workers is not None) and not {"chaos", "negative_sliding_simulated"} & set(outcomes):
         raise UsageError(f"--{'backend' if args.backend != 'local' else 'workers'}: where the chaos samples run; "
-                         "add --outcome chaos (or all)")
+                         "add --outcome chaos (or negative_sliding_simulated, or all)")
     client = backend_client(args)
     n = args.samples
     if any(o != "chaos" for o in outcomes):
@@ -97,6 +98,8 @@ def _propensity(args: argparse.Namespace) -> None:
         res = propensity(prm, scatter, n, outcomes, sampler=args.sampler, seed=args.seed, matrix=args.matrix,
                          sobol=args.sobol, sobol_n=args.sobol_samples, robust=args.robust,
                          target=args.target / 100.0, store=args.store, resume=args.resume, chaos_kw=chaos_kw,
+                         sliding_kw={"t_transient": Periods(args.transient_periods), "backend": args.backend,
+                                     "client": client, "n_workers": args.workers},
                          progress=_say)
     except (StoreExists, StoreMismatch) as e:
         raise UsageError(f"--store {args.store}: {e}") from None
@@ -128,7 +131,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="number of sampled brakes")
     p.add_argument("--outcome", choices=_CHOICES, default="closed-form",
                    help="the outcome(s): closed-form = instability, stiffness_coupling, negative_sliding; all adds "
-                        "chaos (lambda_1 of every sample: costly)")
+                        "chaos (lambda_1 of every sample: costly) and negative_sliding_simulated (zeta < 0 on each "
+                        "sample's simulated motion)")
     p.add_argument("--sampler", choices=("sobol", "mc"), default="sobol",
                    help="scrambled Sobol quasi-Monte Carlo or plain Monte Carlo")
     p.add_argument("--seed", type=integer("--seed", lo=0, hi=2**63 - 1), default=0, help="the sampler's seed")

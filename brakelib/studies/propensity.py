@@ -10,7 +10,10 @@ convergence (:mod:`brakelib.studies.occurrence`):
   (eqs. 6-8, structural damping; :mod:`brakelib.studies.linear`);
 - ``stiffness_coupling``: mu_s above eq. (19)'s mu_crit;
 - ``negative_sliding``: mu_s above eq. (21)'s mu_crit;
-- ``chaos``: lambda_1's verdict (:mod:`brakelib.studies.chaos`; costly, opt-in).
+- ``chaos``: lambda_1's verdict (:mod:`brakelib.studies.chaos`; costly, opt-in);
+- ``negative_sliding_simulated``: zeta < 0 on the simulated, settled motion
+  (:mod:`brakelib.studies.sliding`; a simulation per sample, opt-in): eq. (21)'s
+  verdict checked sample by sample.
 
 Optionally the Sobol indices of the smooth outputs (:mod:`brakelib.studies.sensitivity`)
 and the robust suppression table (:mod:`brakelib.studies.robust`).
@@ -39,7 +42,7 @@ from brakelib.studies.scatter import Samples, Scatter, sample
 
 __all__ = ["OUTCOMES", "CLOSED_FORM", "PropensityResult", "MatrixOccurrence", "propensity"]
 
-OUTCOMES = ("instability", "stiffness_coupling", "negative_sliding", "chaos")
+OUTCOMES = ("instability", "stiffness_coupling", "negative_sliding", "chaos", "negative_sliding_simulated")
 CLOSED_FORM = OUTCOMES[:3]
 
 
@@ -68,7 +71,8 @@ class PropensityResult:
     outcome per matrix cell (list of dicts, empty without a matrix), ``sobol`` a
     :class:`~brakelib.studies.sensitivity.SobolTable` or None, ``robust`` a list of
     :class:`~brakelib.studies.robust.RobustChange`, ``chaos`` the
-    :class:`~brakelib.studies.chaos.ChaosResult` or None, ``seconds`` wall time,
+    :class:`~brakelib.studies.chaos.ChaosResult` or None, ``sliding`` the
+    :class:`~brakelib.studies.sliding.SlidingResult` or None, ``seconds`` wall time,
     ``timings`` per stage (s)."""
 
     n: int
@@ -80,6 +84,7 @@ class PropensityResult:
     sobol: object = None
     robust: list = field(default_factory=list)
     chaos: object = None
+    sliding: object = None
     seconds: float = 0.0
     timings: dict = field(default_factory=dict)
 
@@ -154,7 +159,8 @@ def _per_cell(samples: Samples, verdicts: dict, defined: dict) -> list:
 def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Sequence[str] = CLOSED_FORM, *,
                sampler: str = "sobol", seed: int = 0, matrix: bool = False, sobol: bool = False,
                sobol_n: int = 1024, robust: bool = False, target: float = 0.01, store=None, resume: bool = False,
-               chaos_kw: dict | None = None, progress: Callable[[str], None] | None = None) -> PropensityResult:
+               chaos_kw: dict | None = None, sliding_kw: dict | None = None,
+               progress: Callable[[str], None] | None = None) -> PropensityResult:
     """Run a propensity study (see the module docstring).
 
     ``brake`` the nominal brake, ``scatter`` its scatter, ``n`` samples, ``outcomes``
@@ -163,7 +169,8 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
     the Sobol indices (``sobol_n`` base samples); ``robust`` the robust suppression
     table (``target`` occurrence, a fraction); ``store``/``resume`` the chaos
     outcome's resumable Zarr store; ``chaos_kw`` passed to
-    :func:`~brakelib.studies.chaos.chaos_outcomes` (horizons, chunk, rtol, on_chunk);
+    :func:`~brakelib.studies.chaos.chaos_outcomes` (horizons, chunk, rtol, on_chunk, backend);
+    ``sliding_kw`` passed to :func:`~brakelib.studies.sliding.simulated_negative_sliding`;
     ``progress(message)`` receives a line before each long stage.
     """
     bad = [o for o in outcomes if o not in OUTCOMES]
@@ -197,6 +204,16 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
         chaos = chaos_outcomes(samples, store=store, resume=resume, identity=identity, **(chaos_kw or {}))
         timings["chaos"] = time.perf_counter() - t
         verdicts["chaos"], defined["chaos"] = chaos.chaotic, chaos.defined
+    sliding = None
+    if "negative_sliding_simulated" in outcomes:
+        from brakelib.studies.sliding import simulated_negative_sliding
+
+        say(f"simulated negative sliding: one simulation for each of {samples.n} samples")
+        t = time.perf_counter()
+        sliding = simulated_negative_sliding(samples, **(sliding_kw or {}))
+        timings["negative_sliding_simulated"] = time.perf_counter() - t
+        verdicts["negative_sliding_simulated"] = sliding.negative
+        defined["negative_sliding_simulated"] = sliding.defined
     occ = {k: occurrence(k, verdicts[k], defined[k]) for k in outcomes}
     conv = {k: convergence(k, verdicts[k], defined[k]) for k in outcomes}
     table = None
@@ -216,4 +233,4 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
         rows = robust_suppression(samples, target=target)
         timings["robust"] = time.perf_counter() - t
     return PropensityResult(samples.n, sampler, int(seed), occ, conv, _per_cell(samples, verdicts, defined), table,
-                            rows, chaos, time.perf_counter() - t0, timings)
+                            rows, chaos, sliding, time.perf_counter() - t0, timings)

@@ -32,7 +32,8 @@ import numpy as np
 from brakelib.studies.linear import eigenvalues, linear_outputs
 from brakelib.studies.occurrence import Occurrence, occurrence
 
-__all__ = ["ROBUST_PARAMETERS", "ROBUST_OUTCOMES", "RobustChange", "robust_change", "robust_suppression"]
+__all__ = ["ROBUST_PARAMETERS", "ROBUST_OUTCOMES", "RobustChange", "robust_change", "robust_suppression",
+           "change_under_scatter"]
 
 ROBUST_PARAMETERS = ("m_a", "m_b", "k_a", "k_b", "k_H", "theta")
 #: The outcomes a robust change can bring below its target, and the criterion of the
@@ -93,8 +94,30 @@ def _check_outcome(outcome: str, mu_s) -> None:
 def _occ(samples, parameter: str, factor: float, outcome: str = "instability", mu_s: float | None = None) -> Occurrence:
     v = dict(samples.values)
     v[parameter] = samples.values[parameter] * factor
+    return _evaluate(v, samples.n, outcome, mu_s)
+
+
+def change_under_scatter(samples, changes_pct, outcome: str = "instability", mu_s: float | None = None) -> Occurrence:
+    """The occurrence of ``outcome`` (one of :data:`ROBUST_OUTCOMES`, at ``mu_s``; None:
+    each sample's own) once the mean of each parameter in ``changes_pct`` (name -> %
+    change) has moved by its change, every sample of it scaled so its CoV is kept: a
+    deterministic design change, e.g. the combined change of
+    :func:`brakelib.design.suppression.smallest_combined_change`, checked under scatter.
+    ValueError for a parameter that is not a field of the samples or a change <= -100%."""
+    _check_outcome(outcome, mu_s)
+    v = dict(samples.values)
+    for k, pct in changes_pct.items():
+        if k not in v:
+            raise ValueError(f"changes_pct: {k!r} is not a brake parameter of the samples")
+        if not (math.isfinite(pct) and pct > -100.0):
+            raise ValueError(f"changes_pct[{k!r}]={pct!r}: must be a finite change > -100 (%)")
+        v[k] = samples.values[k] * (1.0 + pct / 100.0)
+    return _evaluate(v, samples.n, outcome, mu_s)
+
+
+def _evaluate(v, n: int, outcome: str, mu_s) -> Occurrence:
     if mu_s is not None:
-        v["mu_s"] = np.full(samples.n, float(mu_s))
+        v["mu_s"] = np.full(n, float(mu_s))
     if outcome == "instability":
         return occurrence(outcome, eigenvalues(v)[:, 0].real > 0)
     lin = linear_outputs(v, eq21=outcome == "negative_sliding")
