@@ -70,12 +70,58 @@ def test_sobol_indices_on_ishigami():
     assert t.ranking("f") == ["x1", "x2", "x3"]
 
 
+def test_sobol_intervals_are_reproducible_and_leave_numpys_global_state_alone():
+    def f(x):
+        return np.vstack([x[0] + 0.5 * x[1] ** 2])
+
+    np.random.seed(11)
+    before = np.random.get_state()[1].copy()
+    a = sobol_indices(f, [stats.uniform()] * 2, ["a", "b"], ["y"], n=64)
+    assert np.array_equal(np.random.get_state()[1], before)
+    b = sobol_indices(f, [stats.uniform()] * 2, ["a", "b"], ["y"], n=64)
+    assert a.indices == b.indices  # bootstrap intervals included
+    c = sobol_indices(f, [stats.uniform()] * 2, ["a", "b"], ["y"], n=64, seed=1)
+    assert c.indices["y"]["a"].S1_low != a.indices["y"]["a"].S1_low
+
+
 def test_sobol_indices_of_one_input_and_two_outputs():
     # y1 = x, y2 = x^2 + 1 depend on their only input alone: S1 = ST = 1 for both (the
     # shapes scipy squeezes for one input must not swap outputs and inputs)
     t = sobol_indices(lambda x: np.vstack([x[0], x[0] ** 2 + 1.0]), [stats.uniform()], ["a"], ["y1", "y2"], n=512)
     for o in ("y1", "y2"):
         assert t.indices[o]["a"].S1 == pytest.approx(1.0, abs=0.02) and t.indices[o]["a"].ST == pytest.approx(1.0, abs=0.02)
+
+
+def test_lambda1_sobol_is_the_estimator_on_serial_spectra_and_reaches_the_json(tmp_path, capsys):
+    # the batched lambda_1 runs behind lambda1_sensitivity against the estimator fed one
+    # serial lambda_1 spectrum per point (lyapunov_spectrum, one tangent vector, at the
+    # batch's tolerance, the indicator's): the same indices, bit for bit; and the
+    # command's JSON carries them
+    from brakelib.dynamics.lyapunov import INDICATOR_RTOL, lyapunov_spectrum
+    from brakelib.dynamics.system import Periods
+    from brakelib.studies.sensitivity import lambda1_sensitivity
+
+    brake = brakelib.real().with_damping(0.1)
+    sc = scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.3},
+                               "m_a": {"distribution": "normal", "cov": 0.05}}, brake)
+    hz = (Periods(20), Periods(40))
+    t = lambda1_sensitivity(sc, brake, n=8, t_transient=hz[0], t_total=hz[1])
+
+    def serial(x):
+        return np.array([[lyapunov_spectrum(brake.replace(k_H=float(x[0, j]), m_a=float(x[1, j])), *hz,
+                                            n_vectors=1, rtol=INDICATOR_RTOL).lambda1 for j in range(x.shape[1])]])
+
+    ref = sobol_indices(serial, [m.frozen() for m in sc.with_means(brake).marginals], ["k_H", "m_a"], ["lambda1"],
+                        n=8)
+    for k in ("k_H", "m_a"):
+        assert t.indices["lambda1"][k] == ref.indices["lambda1"][k], k
+    f = tmp_path / "s.toml"
+    f.write_text("[k_H]\ndistribution = 'lognormal'\ncov = 0.3\n[m_a]\ndistribution = 'normal'\ncov = 0.05\n")
+    rc, out, err = _run(capsys, ["propensity", "--preset", "real", "--set", "c_a=360", "--set", "c_b=1300",
+                                 "--scatter", str(f), "--samples", "16", "--sobol-lambda1", "8",
+                                 "--transient-periods", "20", "--total-periods", "40", "--json"])
+    assert rc == 0, err
+    assert json.loads(out)["sobol"]["lambda1"]["k_H"]["S1"] == t.indices["lambda1"]["k_H"].S1
 
 
 @pytest.mark.parametrize("sampler,n", [("mc", 20000), ("sobol", 8192)])

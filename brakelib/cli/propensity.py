@@ -67,8 +67,9 @@ def _propensity(args: argparse.Namespace) -> None:
         raise UsageError(f"--scatter {args.scatter}: {e}") from None
     if args.matrix and not scatter.matrix.axes:
         raise UsageError(f"--matrix: --scatter {args.scatter} has no [matrix] table (e.g. [matrix] p = [5.0, 10.0])")
-    if args.sobol and not scatter.names:
-        raise UsageError(f"--sobol: --scatter {args.scatter} scatters no parameter")
+    for flag, on in (("--sobol", args.sobol), ("--sobol-lambda1", args.sobol_lambda1)):
+        if on and not scatter.names:
+            raise UsageError(f"{flag}: --scatter {args.scatter} scatters no parameter")
     if (args.backend != "local" or args.workers is not None) and not {"chaos", "negative_sliding_simulated"} & set(outcomes):
         raise UsageError(f"--{'backend' if args.backend != 'local' else 'workers'}: where the chaos samples run; "
                          "add --outcome chaos (or negative_sliding_simulated, or all)")
@@ -96,7 +97,8 @@ def _propensity(args: argparse.Namespace) -> None:
         chaos_kw["on_chunk"] = on_chunk
     try:
         res = propensity(prm, scatter, n, outcomes, sampler=args.sampler, seed=args.seed, matrix=args.matrix,
-                         sobol=args.sobol, sobol_n=args.sobol_samples, robust=args.robust,
+                         sobol=args.sobol, sobol_n=args.sobol_samples, sobol_lambda1_n=args.sobol_lambda1,
+                         robust=args.robust,
                          target=args.target / 100.0, store=args.store, resume=args.resume, chaos_kw=chaos_kw,
                          sliding_kw={"t_transient": Periods(args.transient_periods), "backend": args.backend,
                                      "client": client, "n_workers": args.workers},
@@ -139,6 +141,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sobol", action="store_true", help="also the Sobol indices of the smooth outputs")
     p.add_argument("--sobol-samples", type=integer("--sobol-samples", lo=2, hi=1 << 20), default=1024, metavar="N",
                    help="base samples of the Sobol indices (rounded up to a power of 2)")
+    p.add_argument("--sobol-lambda1", type=integer("--sobol-lambda1", lo=2, hi=1 << 16), default=0, metavar="N",
+                   help="also the Sobol indices of lambda_1, from N base samples: N (d + 2) lambda_1 runs at the "
+                        "chaos horizons (costly: 64 samples of the real brake with 9 parameters took about a minute)")
     p.add_argument("--robust", action="store_true",
                    help="also the robust suppression table (m_a, m_b, k_a, k_b, k_H, theta)")
     p.add_argument("--target", type=number("--target", lo=0, hi=100, lo_open=True, hi_open=True), default=1.0,

@@ -72,7 +72,8 @@ class PropensityResult:
     :class:`~brakelib.studies.sensitivity.SobolTable` or None, ``robust`` a list of
     :class:`~brakelib.studies.robust.RobustChange`, ``chaos`` the
     :class:`~brakelib.studies.chaos.ChaosResult` or None, ``sliding`` the
-    :class:`~brakelib.studies.sliding.SlidingResult` or None, ``seconds`` wall time,
+    :class:`~brakelib.studies.sliding.SlidingResult` or None, ``sobol_lambda1`` the Sobol
+    indices of lambda_1 (a SobolTable) or None, ``seconds`` wall time,
     ``timings`` per stage (s)."""
 
     n: int
@@ -85,6 +86,7 @@ class PropensityResult:
     robust: list = field(default_factory=list)
     chaos: object = None
     sliding: object = None
+    sobol_lambda1: object = None
     seconds: float = 0.0
     timings: dict = field(default_factory=dict)
 
@@ -95,7 +97,8 @@ class PropensityResult:
         d = {"samples": self.n, "sampler": self.sampler, "seed": self.seed,
              "outcomes": {k: o.as_dict() for k, o in self.outcomes.items()},
              "cells": self.cells,
-             "sobol": self.sobol.as_dict() if self.sobol is not None else {},
+             "sobol": ({} if self.sobol is None else self.sobol.as_dict())
+             | ({} if self.sobol_lambda1 is None else self.sobol_lambda1.as_dict()),
              "robust_suppression": [r.as_dict() for r in self.robust],
              "seconds": self.seconds, "timings": self.timings}
         if self.chaos is not None and self.chaos.store:
@@ -135,6 +138,8 @@ class PropensityResult:
                 lines.append(f"  {cell} ({c['n']} samples): {occ}")
         if self.sobol is not None:
             lines.append(self.sobol.text())
+        if self.sobol_lambda1 is not None:
+            lines.append(self.sobol_lambda1.text())
         if self.robust:
             lines.append(f"robust suppression (instability below {100 * self.robust[0].target:g}% at 95% "
                          "confidence) beside eq. (19)'s deterministic change:")
@@ -158,7 +163,7 @@ def _per_cell(samples: Samples, verdicts: dict, defined: dict) -> list:
 
 def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Sequence[str] = CLOSED_FORM, *,
                sampler: str = "sobol", seed: int = 0, matrix: bool = False, sobol: bool = False,
-               sobol_n: int = 1024, robust: bool = False, target: float = 0.01, store=None, resume: bool = False,
+               sobol_n: int = 1024, sobol_lambda1_n: int = 0, robust: bool = False, target: float = 0.01, store=None, resume: bool = False,
                chaos_kw: dict | None = None, sliding_kw: dict | None = None,
                progress: Callable[[str], None] | None = None) -> PropensityResult:
     """Run a propensity study (see the module docstring).
@@ -166,7 +171,9 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
     ``brake`` the nominal brake, ``scatter`` its scatter, ``n`` samples, ``outcomes``
     among :data:`OUTCOMES`; ``sampler`` "sobol" or "mc" and ``seed`` (reproducible);
     ``matrix`` spread the samples over the scatter's operating matrix; ``sobol`` also
-    the Sobol indices (``sobol_n`` base samples); ``robust`` the robust suppression
+    the Sobol indices (``sobol_n`` base samples); ``sobol_lambda1_n`` > 0 those of
+    lambda_1 too, from that many base samples (n (d + 2) lambda_1 runs, horizons from
+    ``chaos_kw``; :func:`~brakelib.studies.sensitivity.lambda1_sensitivity`); ``robust`` the robust suppression
     table (``target`` occurrence, a fraction); ``store``/``resume`` the chaos
     outcome's resumable Zarr store; ``chaos_kw`` passed to
     :func:`~brakelib.studies.chaos.chaos_outcomes` (horizons, chunk, rtol, on_chunk, backend);
@@ -224,6 +231,15 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
         t = time.perf_counter()
         table = brake_sensitivity(scatter, brake, n=sobol_n, seed=seed)
         timings["sobol"] = time.perf_counter() - t
+    table_l1 = None
+    if sobol_lambda1_n > 0:
+        from brakelib.studies.sensitivity import lambda1_sensitivity
+
+        say(f"Sobol indices of lambda_1: {sobol_lambda1_n} base samples x ({len(scatter.names)} + 2) runs")
+        t = time.perf_counter()
+        hz = {k: v for k, v in (chaos_kw or {}).items() if k in ("t_transient", "t_total", "chunk")}
+        table_l1 = lambda1_sensitivity(scatter, brake, n=sobol_lambda1_n, seed=seed, **hz)
+        timings["sobol_lambda1"] = time.perf_counter() - t
     rows = []
     if robust:
         from brakelib.studies.robust import robust_suppression
@@ -233,4 +249,4 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
         rows = robust_suppression(samples, target=target)
         timings["robust"] = time.perf_counter() - t
     return PropensityResult(samples.n, sampler, int(seed), occ, conv, _per_cell(samples, verdicts, defined), table,
-                            rows, chaos, sliding, time.perf_counter() - t0, timings)
+                            rows, chaos, sliding, table_l1, time.perf_counter() - t0, timings)

@@ -9,7 +9,7 @@ bootstrap over the n rows; ``*_conf`` is the interval's half-width, as SALib rep
 The tests check it on the Ishigami function against the analytic indices.
 
 The brake outputs (:func:`brake_sensitivity`): the largest real part of the
-eigenvalues of the linearisation (1/s), mu_crit of eq. (19), and the squeal frequency
+eigenvalues of the linearisation (1/s), mu_crit of eqs. (19) and (21), and the squeal frequency
 (Hz), each a closed form of :mod:`brakelib.studies.linear`. Sobol indices assume
 independent inputs: correlations of the scatter file are left out here (the indices
 are those of the independent marginals) and the operating matrix is not sampled (the
@@ -26,13 +26,15 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy import stats
 
+from brakelib.dynamics.system import Periods
 from brakelib.model.params import FIELDS, Params
 
-__all__ = ["SobolIndex", "SobolTable", "sobol_indices", "brake_sensitivity", "BRAKE_OUTPUTS"]
+__all__ = ["SobolIndex", "SobolTable", "sobol_indices", "brake_sensitivity", "lambda1_sensitivity", "BRAKE_OUTPUTS"]
 
 #: The smooth outputs of :func:`brake_sensitivity`: name -> (attribute of
 #: LinearOutputs, unit).
 BRAKE_OUTPUTS = {"max_real_eigenvalue": ("max_real", "1/s"), "mu_crit_19": ("mu_crit_19", "1"),
+                 "mu_crit_21": ("mu_crit_21", "1"),
                  "squeal_frequency": ("frequency_hz", "Hz")}
 
 
@@ -108,18 +110,31 @@ def sobol_indices(func: Callable[[np.ndarray], np.ndarray], dists: Sequence, nam
     n = 1 << max(1, math.ceil(math.log2(max(int(n), 2))))
     undefined = np.zeros(len(outputs), int)
 
+    # scipy 1.17 fails on one input and one output (its indices become scalars): the
+    # output is then given twice and the copy dropped
+    twice = len(names) == 1 and len(outputs) == 1
+
     def wrapped(x):
         y = np.atleast_2d(np.asarray(func(x), dtype=float))
         bad = ~np.isfinite(y)
         undefined[:] += bad.sum(axis=1)
-        return np.where(bad, 0.0, y)
+        y = np.where(bad, 0.0, y)
+        return np.vstack([y, y]) if twice else y
 
     res = stats.sobol_indices(func=wrapped, n=n, dists=list(dists), rng=np.random.default_rng(seed))
-    with warnings.catch_warnings():  # an undefined (zeroed) or constant output: reported below, not warned
-        warnings.simplefilter("ignore")
-        boot = res.bootstrap(confidence_level=0.95, n_resamples=int(n_resamples))
+    # scipy's SobolResult.bootstrap takes no generator and resamples from numpy's global
+    # RandomState: seeded here from ``seed`` (and the caller's state put back), the
+    # intervals are the same on every run, as the indices are
+    state = np.random.get_state()
+    try:
+        np.random.seed(int(seed) % 2**32)
+        with warnings.catch_warnings():  # an undefined (zeroed) or constant output: reported below, not warned
+            warnings.simplefilter("ignore")
+            boot = res.bootstrap(confidence_level=0.95, n_resamples=int(n_resamples))
+    finally:
+        np.random.set_state(state)
     # (outputs, inputs) whatever scipy squeezed: one output or one input gives it 1-D arrays
-    shape = (len(outputs), len(names))
+    shape = (len(outputs) + twice, len(names))
     s1, st = (np.reshape(a, shape) for a in (res.first_order, res.total_order))
     s1l, s1h, stl, sth = (np.reshape(a, shape) for a in (
         boot.first_order.confidence_interval.low, boot.first_order.confidence_interval.high,
@@ -158,8 +173,60 @@ def brake_sensitivity(scatter, brake: Params, n: int = 1024, seed: int = 0, n_re
         v = {k: np.full(m, float(getattr(brake, k))) for k in FIELDS}
         for i, k in enumerate(names):
             v[k] = x[i]
-        out = linear_outputs(v, eq21=False)
+        out = linear_outputs(v)
         return np.vstack([getattr(out, attr) for attr, _ in BRAKE_OUTPUTS.values()])
 
     return sobol_indices(func, [m.frozen() for m in sc.marginals], names, list(BRAKE_OUTPUTS), n=n, seed=seed,
+                         n_resamples=n_resamples)
+
+
+def lambda1_sensitivity(scatter, brake: Params, n: int = 64, seed: int = 0, n_resamples: int = 200,
+                        t_transient=Periods(150), t_total=Periods(500), chunk: int = 64) -> SobolTable:
+    """Sobol indices of lambda_1 (1/s) over the scattered parameters of ``scatter``
+    (independent marginals, no matrix) around ``brake``.
+
+    Parameters
+    ----------
+    scatter : Scatter
+        The scatter (:mod:`brakelib.studies.scatter`).
+    brake : Params
+        The nominal brake.
+    n : int
+        Base samples (rounded up to a power of two): n (d + 2) lambda_1 runs, d the
+        scattered parameters.
+    seed, n_resamples : int
+        The QMC seed and the bootstrap resamples.
+    t_transient, t_total : float or Periods
+        Each run's horizons (s, or squeal periods), as the chaos outcome's
+        (:mod:`brakelib.studies.chaos`).
+    chunk : int
+        Runs per compiled parallel call (:func:`brakelib.dynamics.lyapunov.lyapunov_batch`).
+
+    Returns
+    -------
+    SobolTable
+        The output ``lambda1``; undefined, with the reason, where a run escaped to
+        infinity (lambda_1 has no value there).
+
+    Raises
+    ------
+    ValueError
+        If the scatter scatters no parameter.
+    """
+    from brakelib.dynamics.lyapunov import lyapunov_batch
+
+    sc = scatter.with_means(brake)
+    names = sc.names
+    if not names:
+        raise ValueError("sensitivity: the scatter file scatters no parameter")
+
+    def func(x):
+        pts = [brake.replace(**{k: float(x[i, j]) for i, k in enumerate(names)}) for j in range(x.shape[1])]
+        lam = []
+        for a in range(0, len(pts), max(1, int(chunk))):
+            specs = lyapunov_batch(pts[a:a + chunk], t_transient, t_total)
+            lam += [math.nan if sp is None else sp.lambda1 for sp in specs]
+        return np.array([lam])
+
+    return sobol_indices(func, [m.frozen() for m in sc.marginals], names, ["lambda1"], n=n, seed=seed,
                          n_resamples=n_resamples)
