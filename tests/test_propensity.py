@@ -443,3 +443,27 @@ def test_simulated_negative_sliding_against_eq21_far_from_its_threshold():
                      ("negative_sliding", "negative_sliding_simulated"),
                      sliding_kw={"t_transient": Periods(100), "t_total": Periods(20)})
     assert res.outcomes["negative_sliding_simulated"].k == res.outcomes["negative_sliding"].k == 3
+
+
+def test_pool_after_a_closed_form_parallel_kernel_survives():
+    # eq. (21)'s batch is a parallel kernel; run before a forked pool whose workers run
+    # the parallel lambda_1 batch, it killed them under GNU OpenMP (all samples "failed"):
+    # the fork-safe layer must be chosen on import, in a fresh process
+    import subprocess
+    import sys
+
+    code = """
+import brakelib
+from brakelib.dynamics.system import Periods
+from brakelib.studies.chaos import chaos_outcomes
+from brakelib.studies.linear import linear_outputs
+from brakelib.studies.scatter import sample, scatter_from_mapping
+b = brakelib.real().with_damping(0.1)
+s = sample(scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.1}}, b), b, 4)
+linear_outputs(s.values)
+r = chaos_outcomes(s, Periods(10), Periods(20), chunk=2, n_workers=2)
+print(r.status.tolist())
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().splitlines()[-1] == str(["ok"] * 4), out.stdout

@@ -14,3 +14,6 @@ them loads no module of :mod:`brakelib.model`, :mod:`brakelib.studies`,
 - :mod:`~brakelib.dynamics.store`: a sweep streamed to a labelled, resumable Zarr store;
 - :mod:`~brakelib.dynamics.systems`: reference systems with exact answers (Lorenz, linear).
 """
+from brakelib.dynamics.kernels import fork_safe_threads as _fork_safe_threads
+
+_fork_safe_threads()

@@ -14,7 +14,7 @@ from __future__ import annotations
 from functools import partial
 from typing import Callable
 
-__all__ = ["register", "kernel", "registered"]
+__all__ = ["register", "kernel", "registered", "fork_safe_threads"]
 
 _REGISTRY: dict[tuple[str, int, int], tuple[object, object, Callable]] = {}
 
@@ -39,3 +39,20 @@ def kernel(kind: str, generic: Callable, rhs, jac, n: int) -> Callable:
     if registered(kind, rhs, jac):
         return _REGISTRY[(kind, id(rhs), id(jac))][2]
     return partial(generic, rhs, jac, n)
+
+
+def fork_safe_threads() -> None:
+    """Pick a fork-safe numba threading layer before any parallel kernel runs, unless
+    the user chose one (``NUMBA_THREADING_LAYER``, or ``numba.config.THREADING_LAYER``
+    set before brakelib is imported). GNU OpenMP, numba's default where TBB is absent,
+    kills a process forked after a parallel kernel ran in its parent, if the child runs
+    one too (the process pools of :mod:`brakelib.dynamics.sweep` fork): so the layer is
+    chosen once, when :mod:`brakelib.dynamics` is imported, not at the first batch
+    call, which the closed forms' parallel kernels (eq. 21 over many samples) can
+    precede. Called by ``brakelib.dynamics.__init__``."""
+    import os
+
+    import numba
+
+    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
+        numba.config.THREADING_LAYER = "forksafe"

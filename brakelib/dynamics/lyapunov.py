@@ -1308,19 +1308,6 @@ def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit,
                     n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
 
 
-def _fork_safe_threads() -> None:
-    """Pick a fork-safe numba threading layer before the first parallel call, unless
-    the user chose one (NUMBA_THREADING_LAYER): GNU OpenMP, numba's default where TBB
-    is absent, kills any process forked after it ran (the process pools of
-    :mod:`brakelib.dynamics.sweep` fork)."""
-    import os
-
-    import numba
-
-    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
-        numba.config.THREADING_LAYER = "forksafe"
-
-
 def _batch_arrays(syss, y0s, n, m, n_blocks, R, t_to) -> dict:
     """The per-point kernel arrays of :func:`lyapunov_batch_kernel`, stacked."""
     runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, n_blocks, R, s.dt)
@@ -1340,7 +1327,8 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     """Adaptive lambda_1 or spectra of many parameter points of one model in ONE compiled call.
 
     Parallel over the points (numba ``prange``, threads: set ``NUMBA_NUM_THREADS``;
-    a fork-safe threading layer is chosen unless ``NUMBA_THREADING_LAYER`` is set).
+    a fork-safe threading layer is chosen unless ``NUMBA_THREADING_LAYER`` is set:
+    :func:`brakelib.dynamics.kernels.fork_safe_threads`).
     Each point gets the same exponents, standard errors and steps as
     ``lyapunov_spectrum(s, t_transient, t_total, n_vectors=n_vectors, rtol=r, ...)``
     with ``r`` the batch's tolerance (DOPRI5, first trial step the point's ``dt``).
@@ -1411,7 +1399,6 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     """
     from brakelib.dynamics import budget
 
-    _fork_safe_threads()
     syss = [as_system(s) for s in systems]
     if not syss:
         return []
