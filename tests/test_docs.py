@@ -20,6 +20,8 @@ ENTRY_POINTS = [
     "brakelib.dynamics.system.System.vary",
     "brakelib.dynamics.lyapunov.lyapunov_spectrum",
     "brakelib.dynamics.orbits.periodic_orbit",
+    "brakelib.dynamics.collocation.collocation_orbit",
+    "brakelib.dynamics.collocation.periodic_schur_multipliers",
     "brakelib.dynamics.continuation.continue_equilibria",
     "brakelib.dynamics.sweep.sweep",
     "brakelib.studies.maps.lyapunov_map",

@@ -251,7 +251,9 @@ class PeriodicOrbit:
     entries, so a multiplier below ~1e-8 of the largest (the stick zone's fast
     contraction, e.g. exp(-69 T) for the fundamental model) is not resolved: its
     modulus is an upper bound, not a value. Those near the unit circle, which
-    decide stability and bifurcations, are accurate to about 1e-8.
+    decide stability and bifurcations, are accurate to about 1e-8. Collocation
+    (``periodic_orbit(..., method="collocation")``,
+    :mod:`brakelib.dynamics.collocation`) resolves them all, as log-moduli.
     """
 
     points: np.ndarray
@@ -385,8 +387,9 @@ def _segments(crossings: int, segments) -> int:
 
 
 def periodic_orbit(system, guess, plane, value: float | None = None, direction: int = 1, crossings: int = 1, *,
-                   segments: int | None = None, settings: OrbitSettings | None = None, p=None) -> PeriodicOrbit:
-    """Converge a periodic orbit from ``guess`` by Newton's method on a section.
+                   segments: int | None = None, settings=None, p=None, method: str = "shooting"):
+    """Converge a periodic orbit from ``guess`` by Newton's method on a section
+    (multiple shooting), or by orthogonal collocation (``method="collocation"``).
 
     Parameters
     ----------
@@ -407,21 +410,30 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
     segments : int, optional
         Shooting segments, a divisor of ``crossings`` (default ``crossings``: multiple
         shooting, one segment per crossing; 1: single shooting).
-    settings : OrbitSettings, optional
-        Newton and integration tolerances (default :class:`OrbitSettings`).
+    settings : OrbitSettings or CollocationSettings, optional
+        Newton and integration tolerances (default :class:`OrbitSettings`); with
+        ``method="collocation"`` a
+        :class:`~brakelib.dynamics.collocation.CollocationSettings` (mesh, degree,
+        adaptation; the guess is then integrated with the default OrbitSettings).
     p : array_like, optional
         A parameter vector replacing the system's.
+    method : {"shooting", "collocation"}
+        Multiple shooting on the section, or collocation of the whole period
+        (:func:`brakelib.dynamics.collocation.collocation_orbit`) started from the
+        integrated guess over ``crossings`` crossings; its multipliers are resolved
+        far below 1e-8 of the largest (``log_moduli``), and its ``points`` are its
+        crossings of the section.
 
     Returns
     -------
-    PeriodicOrbit
-        The orbit's shooting points, period (time unit of the system), Floquet
-        multipliers and Newton history.
+    PeriodicOrbit or CollocationOrbit
+        The orbit's shooting points (collocation: section crossings), period (time
+        unit of the system), Floquet multipliers and Newton history.
 
     Raises
     ------
     ValueError
-        For a bad plane, direction, crossings, segments or guess.
+        For a bad plane, direction, crossings, segments, guess, method or settings.
     RuntimeError
         When Newton does not converge (the message gives the residual history).
 
@@ -430,7 +442,18 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
     orbit_from_simulation : the guess from a simulated trajectory.
     brakelib.dynamics.continuation.continue_orbits : the orbit followed in a parameter.
     """
+    if method not in ("shooting", "collocation"):
+        raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
     sys_ = as_system(system)
+    colloc = None
+    if method == "collocation":  # the guess is integrated with the default OrbitSettings
+        from brakelib.dynamics.collocation import CollocationSettings
+
+        if settings is not None and not isinstance(settings, CollocationSettings):
+            raise ValueError(f"settings={settings!r}: must be a CollocationSettings with method='collocation'")
+        colloc, settings = settings, None
+    if settings is not None and not isinstance(settings, OrbitSettings):
+        raise ValueError(f"settings={settings!r}: must be an OrbitSettings with method='shooting'")
     st = settings or OrbitSettings()
     k, _ = sys_.plane_index(plane)
     if direction not in (-1, 1):
@@ -451,7 +474,7 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
         # land on the section first, then spread the shooting points along the orbit
         x = section_flow(sys_, x, k, value, direction, 1, monodromy=False, settings=st, p=pvec).end
         X = [x]
-        for _ in range(S - 1):
+        for _ in range(S - 1 if method == "shooting" else 0):
             X.append(section_flow(sys_, X[-1], k, value, direction, sh.per, monodromy=False, settings=st,
                                   p=pvec).end)
         X = np.array(X)
@@ -460,8 +483,21 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
             raise ValueError(f"guess: an array of shape ({S}, {sys_.n}) for {S} segments")
         X = g.copy()
         X[:, k] = value
+    if method == "collocation":
+        return _collocation(sys_, X[0], (k, value, direction, int(crossings)), st, colloc, pvec)
     u = X[:, sh.keep].ravel()
     return newton_orbit(sh, u, pvec)
+
+
+def _collocation(sys_: System, x, section, st: OrbitSettings, colloc, p):
+    """:func:`periodic_orbit` by collocation: the guess ``x`` (on the section) integrated
+    over ``crossings`` crossings is the starting orbit."""
+    from brakelib.dynamics.collocation import collocation_orbit
+
+    k, value, direction, crossings = section
+    T = section_flow(sys_, x, k, value, direction, crossings, monodromy=False, settings=st, p=p).time
+    t, Y = _trajectory(sys_, x, T, 2001, np.ascontiguousarray(p, dtype=float), float(np.max(np.abs(x))))
+    return collocation_orbit(sys_, (t, Y), plane=k, value=value, direction=direction, settings=colloc, p=p)
 
 
 def newton_orbit(sh: _Shooting, u: np.ndarray, p: np.ndarray) -> PeriodicOrbit:
@@ -541,15 +577,22 @@ def orbit_trajectory(system, orbit: PeriodicOrbit, n_out: int = 2000, p=None) ->
     """(t, Y): the orbit sampled at ``n_out`` times over one period, from its first
     shooting point, by the same integrator (DOPRI5 at rtol 1e-10)."""
     sys_ = as_system(system)
-    n = sys_.n
     pa = np.ascontiguousarray(sys_.p if p is None else (orbit.parameters if p is None else p), dtype=float)
     if p is None and orbit.parameters is not None:
         pa = np.ascontiguousarray(orbit.parameters, dtype=float)
-    t_out = np.linspace(0.0, orbit.period, int(n_out))
+    return _trajectory(sys_, orbit.points[0], orbit.period, n_out, pa, float(np.max(np.abs(orbit.points))))
+
+
+def _trajectory(sys_: System, y0, period: float, n_out: int, pa: np.ndarray,
+                scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, Y): the flow from ``y0`` sampled at ``n_out`` times over [0, period] (DOPRI5,
+    rtol 1e-10, atol 1e-10 ``scale``)."""
+    n = sys_.n
+    t_out = np.linspace(0.0, period, int(n_out))
     Y = np.empty((t_out.size, n))
-    y = orbit.points[0].copy()
+    y = np.array(y0, dtype=float)
     ws, J = _int.new_workspace(n, 0)
-    atol = 1e-10 * max(float(np.max(np.abs(orbit.points))), 1e-300)
+    atol = 1e-10 * max(scale, 1e-300)
     kern = _kernels.kernel("sampled", _int.sampled_kernel, sys_.rhs, sys_.jac, n)
     status, _ = kern(0, y, pa, sys_.time_scale * 1e-3, _int.DOPRI5, 1e-10, atol, 1e-14 * sys_.time_scale,
                      sys_.limit, t_out, Y, ws, J)
