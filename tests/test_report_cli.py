@@ -1,5 +1,6 @@
 """brakelib report: the book's analyses for a brake that is not the paper's, in one page."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -31,6 +32,14 @@ def test_report_for_a_brake_that_is_not_the_papers(tmp_path):
     assert np.allclose(data["Delta"], scan.Delta, rtol=1e-8, atol=1e-8 * np.abs(scan.Delta).max())  # CSV: 10 digits
     assert [r["parameter"] for r in summary["suppression"]["rows"]] == ["m_a"]
     assert len(summary["spectrum"]["exponents_1_s"]) == 4
+    # one section per analysis, in order, each figure below its own heading
+    heads = re.findall(r"<h2>([0-9][0-9b-]*)\. ", page)
+    assert heads == ["1", "2", "2b", "3", "4-5", "6", "7"], heads
+    where = {h: page.index(f"<h2>{h}. ") for h in heads}
+    for fig, head in (("eigen_loci", "1"), ("lyapunov_convergence", "2"), ("poincare_section", "3"),
+                      ("bifurcation", "4-5"), ("branches", "7")):
+        at = page.index(f'src="{fig}.png"')
+        assert [h for h in heads if where[h] < at][-1] == head, (fig, head)
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -77,20 +86,23 @@ def test_report_propensity_section_matches_the_study(tmp_path):
     """Section 8 (``report --scatter``): the occurrences it shows and stores are those of
     ``brakelib.studies.propensity.propensity`` for the same scatter and samples, with
     its figures written and linked."""
-    from brakelib.book.brake_report import _propensity_section
+    from brakelib.book.brake_report import _Page, _propensity_html
+    from brakelib.studies.brake_analysis import scatter_propensity
     from brakelib.studies.propensity import CLOSED_FORM, propensity
     from brakelib.studies.scatter import scatter_from_mapping
 
     brake = brakelib.real()
     sc = scatter_from_mapping({"k_H": {"distribution": "lognormal", "cov": 0.3},
                                "matrix": {"mu_s": [0.3, 0.5, 0.8], "p": [5.0, 20.0]}}, brake)
-    stems = []
-    body, summary = _propensity_section(brake, sc, 512, lambda fig, stem, caption, data: stems.append(stem),
-                                        lambda rows: "".join(f"<tr>{k}: {v}</tr>" for k, v in rows))
+    page = _Page(tmp_path)
+    summary = _propensity_html(page, scatter_propensity(brake, sc, 512), sc, brake, 512)
+    body = "".join(page.sections)
+    stems = [stem for stem, _, _ in page.figures]
     ref = propensity(brake, sc, 512, CLOSED_FORM, matrix=True)
     for o in CLOSED_FORM:
         r = ref.outcomes[o]
         assert summary["outcomes"][o]["k"] == r.k and summary["outcomes"][o]["n"] == 512
-        assert f"{o.replace('_', ' ')}: {100 * r.occurrence:.1f}% [{100 * r.ci_low:.1f}, {100 * r.ci_high:.1f}]" in body
+        assert (f"<th>{o.replace('_', ' ')}</th><td>{100 * r.occurrence:.1f}% [{100 * r.ci_low:.1f}, "
+                f"{100 * r.ci_high:.1f}] of 512</td>") in body
     assert stems == ["propensity_convergence", "propensity_matrix"]
     assert summary["computed"] and summary["robust_suppression"] and "k_H" in summary["sobol"]["mu_crit_19"]

@@ -11,9 +11,9 @@ from brakelib.cli import main
 from brakelib.model.criteria import mu_crit_negative_sliding
 from brakelib.model.friction import k_mu2, zeta_c
 from brakelib.model.presets import real
-from brakelib.design.suppression import (PAPER_TABLE2, TABLE2_PARAMETERS, SearchSettings, design_margin, mu_crit_of,
-                                         required_change, smallest_combined_change, suppression_table,
-                                         table2_normalisations)
+from brakelib.book.table2 import PAPER_TABLE2, table2_normalisations
+from brakelib.design.suppression import (TABLE2_PARAMETERS, SearchSettings, design_margin, mu_crit_of,
+                                         required_change, smallest_combined_change, suppression_table)
 from brakelib.model.stability import DEFAULT_NORMALISATION, NORMALISATIONS
 
 NS = "negative-sliding"
@@ -169,6 +169,20 @@ def test_cli_text(capsys):
     assert rc == 0
     out = capsys.readouterr().out
     assert "m_a" in out and "not possible" in out
+
+
+def test_cli_shows_the_papers_columns_only_for_the_papers_brake(capsys):
+    """The paper's Table 2 goes beside ours for the paper's real brake (at any damping
+    scale) and not for another brake, in the text and in the JSON."""
+    base = ["suppress", "--preset", "real", "--damping-scale", "0.1", "--criterion", "stiffness", "--parameters", "m_a"]
+    for extra, shown in (([], True), (["--set", "k_H=5e8"], False)):
+        assert main(base + extra) == 0
+        assert ("paper dec" in capsys.readouterr().out) is shown
+        assert main(base + extra + ["--json"]) == 0
+        d = json.loads(capsys.readouterr().out)
+        assert ("paper" in d) is shown
+        if shown:
+            assert d["paper"]["m_a"] == {"decrease_pct": PAPER_TABLE2["m_a"][0], "increase_pct": PAPER_TABLE2["m_a"][1]}
 
 
 @pytest.mark.parametrize("argv,option", [

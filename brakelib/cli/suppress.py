@@ -9,7 +9,9 @@ from .validate import number
 
 
 def _suppress(args: argparse.Namespace) -> None:
+    from brakelib.book.paper import PAPER_TABLE2
     from brakelib.design.suppression import TABLE2_PARAMETERS, smallest_combined_change, suppression_table
+    from brakelib.model.presets import is_paper_brake
 
     target, max_factor = args.target, args.max_factor
     names = TABLE2_PARAMETERS
@@ -43,7 +45,9 @@ def _suppress(args: argparse.Namespace) -> None:
                                             no_negative_sliding=args.no_negative_sliding)
     except ValueError as e:
         raise UsageError(str(e)) from None
-    payload = table.as_dict()
+    # the paper's Table 2 beside ours only where it is the paper's brake (any mu_s and damping scale)
+    reference = PAPER_TABLE2 if is_paper_brake(prm, "real") else None
+    payload = table.as_dict(reference)
     payload["preset"] = prm.name
     payload["brake"] = args.brake
     payload["params"] = prm.as_dict()
@@ -51,7 +55,7 @@ def _suppress(args: argparse.Namespace) -> None:
         payload["combined"] = comb.as_dict()
 
     def text() -> str:
-        out = [f"brake: {args.brake}", table.text(), f"(runtime {table.runtime_s:.1f} s)"]
+        out = [f"brake: {args.brake}", table.text(reference), f"(runtime {table.runtime_s:.1f} s)"]
         if comb is not None:
             if comb.feasible:
                 ch = ", ".join(f"{k} {v:+.1f}%" for k, v in comb.changes_pct.items())

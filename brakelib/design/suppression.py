@@ -26,7 +26,8 @@ V_c,o = V sin(theta_A) <= zeta_c V (the limit cycle cannot reach negative slidin
 eq. 20), is counted as suppressed by default (``no_negative_sliding="suppressed"``),
 which reproduces Table 2's theta_A row; ``"not-suppressed"`` treats it as "criterion
 not applicable, chaos not excluded" (which reproduces the zeta_c row instead; the
-paper is not consistent between the two rows, see ``PAPER_NOTES``).
+paper is not consistent between the two rows, see
+:data:`brakelib.book.table2.PAPER_NOTES`).
 
 Parameter meanings (Table 2). Structural parameters m_a, m_b, k_a, k_b, c_a, c_b,
 k_H and theta are scaled alone ("for sprag angle theta constant"); p goes through
@@ -39,8 +40,10 @@ nominal value. k_mu2 may change sign (a decrease beyond -100%), as in Table 2.
 
 Modal-mass normalisation. c_si of complex modes needs a real modal mass (eq. 13);
 ``normalisation`` chooses it (:data:`brakelib.model.stability.NORMALISATIONS`, the
-evidence for the default is documented there), and :func:`table2_normalisations`
-computes Table 2 under all of them beside the paper's values.
+evidence for the default is documented there), and
+:func:`brakelib.book.table2.table2_normalisations` computes Table 2 under all of them
+beside the paper's values (the comparison with the paper is the book's, not this
+module's: nothing here knows the paper's numbers).
 """
 from __future__ import annotations
 
@@ -48,23 +51,20 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 from scipy.optimize import brentq, minimize
 
-from brakelib.book.paper import PAPER_TABLE2
 from brakelib.model import criteria as _criteria
 from brakelib.model.friction import k_mu2 as _k_mu2
 from brakelib.model.friction import zeta_c as _zeta_c
 from brakelib.model.presets import Params
-from brakelib.model.stability import DEFAULT_NORMALISATION, NORMALISATIONS, normalisation_code
+from brakelib.model.stability import DEFAULT_NORMALISATION, normalisation_code
 
 __all__ = [
     "TABLE2_PARAMETERS",
     "CRITERIA",
-    "PAPER_TABLE2",
-    "PAPER_NOTES",
     "SearchSettings",
     "mu_crit_of",
     "required_change",
@@ -75,9 +75,6 @@ __all__ = [
     "design_margin",
     "CombinedChange",
     "smallest_combined_change",
-    "Table2Cell",
-    "Table2Comparison",
-    "table2_normalisations",
     "Table2Sensitivity",
     "table2_sensitivity",
 ]
@@ -93,15 +90,6 @@ _NO_NEGATIVE_SLIDING = ("suppressed", "not-suppressed")
 _FINE_GRID = 400  # the criterion's own mu grid, used to re-check every root
 
 CRITERIA = ("negative-sliding", "stiffness")
-
-PAPER_NOTES: dict[str, str] = {
-    "zeta_c": "paper: 'Not Possible' (falling friction secondary to stiffness coupling)",
-    "k_mu2": "paper: -789700% = sign change with |k_mu2| x 7896 (text: '>7898x')",
-    "theta_A": "paper: -95%; in our model the negative-sliding criterion ceases to exist at "
-               "sin(theta_A) = zeta_c (-92.5%), the same condition as zeta_c x 13.3",
-    "p": "paper's pressure law also changes m_b, k_b ([18], not given); ours: eq. (29) only",
-}
-
 
 # ---------------------------------------------------------------------------
 # validation and settings
@@ -431,9 +419,12 @@ class SuppressionTable:
         """mu_crit - mu_s of the design as it stands (negative: chaos possible at mu_s)."""
         return None if self.mu_crit_nominal is None else self.mu_crit_nominal - self.mu_s
 
-    def as_dict(self) -> dict[str, Any]:
+    def as_dict(self, reference: Mapping[str, tuple] | None = None) -> dict[str, Any]:
+        """Every field as JSON-ready values; ``reference`` (parameter -> (decrease %,
+        increase %), e.g. the paper's Table 2, :data:`brakelib.book.paper.PAPER_TABLE2`)
+        goes along as ``"paper"`` when given."""
         fin = lambda v: None if v is None or not math.isfinite(v) else v  # noqa: E731
-        return {
+        out = {
             "target": self.target,
             "criterion": self.criterion,
             "rows": [{"parameter": r.parameter, "decrease_pct": r.decrease_pct, "increase_pct": r.increase_pct}
@@ -446,11 +437,15 @@ class SuppressionTable:
             "normalisation": self.normalisation,
             "details": {r.parameter: {"decrease": r.decrease.as_dict(), "increase": r.increase.as_dict(),
                                       "reason": r.reason or None} for r in self.rows},
-            "paper": {k: {"decrease_pct": v[0], "increase_pct": v[1]} for k, v in PAPER_TABLE2.items()},
             "runtime_s": self.runtime_s,
         }
+        if reference is not None:
+            out["paper"] = {k: {"decrease_pct": v[0], "increase_pct": v[1]} for k, v in reference.items()}
+        return out
 
-    def text(self, paper: bool = True) -> str:
+    def text(self, reference: Mapping[str, tuple] | None = None) -> str:
+        """The table as text; with ``reference`` (parameter -> (decrease %, increase %),
+        e.g. :data:`brakelib.book.paper.PAPER_TABLE2`) two more columns beside ours."""
         def pct(v):
             return "not possible" if v is None else f"{v:+.1f}%"
 
@@ -464,13 +459,13 @@ class SuppressionTable:
                  f"(k_mu2 held: {self.hold_k_mu2}){norm}",
                  f"nominal mu_crit = {mc}, mu_s = {self.mu_s:g}, margin mu_crit - mu_s = {mg}"]
         head = f"{'parameter':<9} {'decrease':>14} {'increase':>14}"
-        if paper:
+        if reference is not None:
             head += f" {'paper dec':>10} {'paper inc':>10}"
         lines += [head + "  note", "-" * (len(head) + 6)]
         for r in self.rows:
             line = f"{r.parameter:<9} {pct(r.decrease_pct):>14} {pct(r.increase_pct):>14}"
-            if paper:
-                pd, pi = PAPER_TABLE2.get(r.parameter, (None, None))
+            if reference is not None:
+                pd, pi = reference.get(r.parameter, (None, None))
                 line += f" {ppct(pd):>10} {ppct(pi):>10}"
             lines.append(line + (f"  {r.reason}" if r.reason else ""))
         return "\n".join(lines)
@@ -521,120 +516,6 @@ def design_margin(params: Params, criterion: str = "negative-sliding", hold_k_mu
     """mu_crit - mu_s for the design as it stands (dimensionless); None where no mu_crit exists."""
     v, _ = mu_crit_of(params, None, criterion, hold_k_mu2, normalisation=normalisation)
     return v - params.mu_s if math.isfinite(v) else None
-
-
-# ---------------------------------------------------------------------------
-# Table 2 under each modal-mass normalisation, beside the paper
-@dataclass(frozen=True)
-class Table2Cell:
-    """One of Table 2's 28 cells: ``parameter``, ``direction``, the paper's value
-    (``paper``, % or None for "not possible"/blank), ours under each normalisation
-    (``ours``: name -> % or None) and the relative difference |ours - paper| / |paper|
-    (``rel_diff``: name -> float, None where either value is None)."""
-
-    parameter: str
-    direction: str
-    paper: float | None
-    ours: dict[str, float | None]
-    rel_diff: dict[str, float | None]
-
-    def within(self, normalisation: str, tol: float = 0.1) -> bool:
-        d = self.rel_diff[normalisation]
-        return d is not None and d <= tol
-
-    def same_verdict(self, normalisation: str) -> bool:
-        """Possible / not possible as in the paper."""
-        return (self.ours[normalisation] is None) == (self.paper is None)
-
-
-@dataclass(frozen=True)
-class Table2Comparison:
-    """:func:`table2_normalisations`' result: the 28 ``cells``, the ``tables`` per
-    normalisation, and per normalisation ``within_10pct`` (cells within 10% of the
-    paper's printed values), ``compared`` (cells where ours or the paper has a value,
-    the book's denominator), ``same_verdict`` (of 28: possible/not possible as in the
-    paper), ``closest`` (cells where it is nearest the paper) and ``mu_crit_nominal``."""
-
-    normalisations: tuple[str, ...]
-    cells: tuple[Table2Cell, ...]
-    tables: dict[str, SuppressionTable]
-
-    def within_10pct(self, normalisation: str) -> int:
-        return sum(c.within(normalisation) for c in self.cells)
-
-    def compared(self, normalisation: str) -> int:
-        return sum(not (c.paper is None and c.ours[normalisation] is None) for c in self.cells)
-
-    def same_verdict(self, normalisation: str) -> int:
-        return sum(c.same_verdict(normalisation) for c in self.cells)
-
-    def closest(self, normalisation: str) -> int:
-        """Cells where ``normalisation`` is (one of) the closest to the paper, among the
-        cells where the normalisations do not all give the same difference."""
-        n_best = 0
-        for c in self.cells:
-            d = {n: c.rel_diff[n] for n in self.normalisations if c.rel_diff[n] is not None}
-            if normalisation not in d or len(d) < 2:
-                continue
-            best = min(d.values())
-            winners = [n for n, v in d.items() if v <= best + 1e-4]
-            n_best += normalisation in winners and len(winners) < len(self.normalisations)
-        return n_best
-
-    def differing_rows(self) -> list[str]:
-        """Parameters whose cells are not the same (to 0.1%) under every normalisation."""
-        out = []
-        for c in self.cells:
-            vals = [c.ours[n] for n in self.normalisations]
-            same = all((v is None) == (vals[0] is None) for v in vals) and (
-                vals[0] is None or all(abs(v - vals[0]) <= 1e-3 * max(abs(vals[0]), 1e-12) for v in vals))
-            if not same and c.parameter not in out:
-                out.append(c.parameter)
-        return out
-
-    def summary(self) -> dict[str, dict[str, Any]]:
-        return {n: {"within_10pct": self.within_10pct(n), "compared": self.compared(n),
-                    "closest": self.closest(n), "same_verdict": self.same_verdict(n), "of": len(self.cells),
-                    "mu_crit_nominal": self.tables[n].mu_crit_nominal} for n in self.normalisations}
-
-    def text(self) -> str:
-        def pct(v):
-            return "n.p." if v is None else f"{v:+.1f}%"
-
-        def rel(v):
-            return "" if v is None else f"({100 * v:.0f}%)"
-
-        head = f"{'parameter':<9} {'dir':<4} {'paper':>9} " + " ".join(f"{n:>20}" for n in self.normalisations)
-        lines = [head, "-" * len(head)]
-        for c in self.cells:
-            lines.append(f"{c.parameter:<9} {c.direction[:3]:<4} {pct(c.paper):>9} "
-                         + " ".join(f"{pct(c.ours[n]) + ' ' + rel(c.rel_diff[n]):>20}" for n in self.normalisations))
-        for n, s in self.summary().items():
-            lines.append(f"{n}: {s['within_10pct']} of {s['compared']} within 10%, closest in {s['closest']}, "
-                         f"same verdict in "
-                         f"{s['same_verdict']} of {s['of']}, nominal mu_crit = {s['mu_crit_nominal']}")
-        return "\n".join(lines)
-
-
-def table2_normalisations(params: Params, normalisations: Sequence[str] = NORMALISATIONS,
-                          **table_options) -> Table2Comparison:
-    """Table 2 (:func:`suppression_table`, negative-sliding criterion unless
-    ``table_options`` say otherwise) under each modal-mass normalisation of
-    :data:`brakelib.model.stability.NORMALISATIONS`, side by side on all 28 cells
-    with the paper's values (:data:`PAPER_TABLE2`) and each cell's relative
-    difference. No parameter is tuned: the same brake and search for each."""
-    normalisations = tuple(normalisations)
-    for n in normalisations:
-        normalisation_code(n)
-    tables = {n: suppression_table(params, normalisation=n, **table_options) for n in normalisations}
-    cells = []
-    for i, name in enumerate(tables[normalisations[0]].rows):
-        for j, direction in enumerate(("decrease", "increase")):
-            paper = PAPER_TABLE2[name.parameter][j]
-            ours = {n: (tables[n].rows[i].decrease_pct, tables[n].rows[i].increase_pct)[j] for n in normalisations}
-            rel = {n: None if v is None or paper is None else abs(v - paper) / abs(paper) for n, v in ours.items()}
-            cells.append(Table2Cell(name.parameter, direction, paper, ours, rel))
-    return Table2Comparison(normalisations, tuple(cells), tables)
 
 
 # ---------------------------------------------------------------------------

@@ -72,7 +72,7 @@ NORMALISATIONS: tuple[str, ...] = ("modulus", "real", "mass")
 
 #: The normalisation used unless one is named: ``"real"``, chosen by the evidence of
 #: every row of Table 2 (real brake at 10% damping, negative-sliding criterion,
-#: k_mu2 held; :func:`brakelib.design.suppression.table2_normalisations`; no
+#: k_mu2 held; :func:`brakelib.book.table2.table2_normalisations`; no
 #: parameter tuned, the same brake and search under each):
 #:
 #: - within 10% of the paper's value: modulus 14 of 20, real 16 of 20, mass 14 of 20;

@@ -19,5 +19,7 @@ a design change must be to keep squeal rare.
   mean that makes instability rare at 95% confidence);
 - :mod:`~brakelib.studies.chaos`: the chaos outcome (lambda_1) in chunks, streamed to a
   resumable store;
-- :mod:`~brakelib.studies.propensity`: the whole study, as ``brakelib propensity`` runs it.
+- :mod:`~brakelib.studies.propensity`: the whole study, as ``brakelib propensity`` runs it;
+- :mod:`~brakelib.studies.brake_analysis`: the book's analyses of one brake, computed
+  (``brakelib report`` renders them).
 """
