@@ -1,17 +1,19 @@
 """The layers of brakelib: the generic dynamics toolkit knows nothing of the brake, and the
-studies of the brake know nothing of the book or the command line."""
+studies and design tools of the brake know nothing of the book or the command line."""
 import pkgutil
 import subprocess
 import sys
 
 import pytest
 
+import brakelib.design
 import brakelib.dynamics
 import brakelib.studies
 
 DYNAMICS = sorted(f"brakelib.dynamics.{m.name}" for m in pkgutil.iter_modules(brakelib.dynamics.__path__))
 ABOVE = ("brakelib.model", "brakelib.studies", "brakelib.design", "brakelib.book", "brakelib.cli")
-STUDIES = sorted(f"brakelib.studies.{m.name}" for m in pkgutil.iter_modules(brakelib.studies.__path__))
+STUDIES = sorted(f"brakelib.{pkg.__name__.split('.')[-1]}.{m.name}" for pkg in (brakelib.studies, brakelib.design)
+                 for m in pkgutil.iter_modules(pkg.__path__))
 ABOVE_STUDIES = ("brakelib.book", "brakelib.cli")
 
 
