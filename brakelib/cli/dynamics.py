@@ -548,7 +548,7 @@ def _sweep_param(p, extra: str):
                    help=f"parameter to vary: {', '.join(SWEEPABLE)} ({extra})")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def _register_simulate(sub: argparse._SubParsersAction) -> None:
     pos = number("--t-end", lo=0, lo_open=True, unit="s")
     p = sub.add_parser("simulate", help="integrate eqs. (1)-(5): squeal frequency, amplitude, contact diagnostics")
     add_param_options(p)
@@ -563,6 +563,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     _wav_opts(p)
     p.set_defaults(func=_simulate)
 
+
+def _register_lyapunov(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("lyapunov", help="full Lyapunov spectrum (1/s) and Kaplan-Yorke dimension")
     add_param_options(p)
     add_file_options(p)
@@ -582,12 +584,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="blocks for the standard error")
     p.set_defaults(func=_lyapunov)
 
+
+def _register_poincare(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("poincare", help="Poincare section points and the mean return time")
     add_param_options(p)
     add_file_options(p)
     _section_opts(p)
     p.set_defaults(func=_poincare)
 
+
+def _register_bifurcation(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bifurcation", help="bifurcation diagram of Poincare points over one parameter")
     add_param_options(p)
     add_file_options(p)
@@ -602,6 +608,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     _section_opts(p)
     p.set_defaults(func=_bifurcation)
 
+
+def _register_onset(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("onset", help="chaos onset: parameter where lambda_1 becomes positive")
     add_param_options(p)
     _sweep_param(p, "damping scales c_a and c_b")
@@ -620,3 +628,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dt", type=number("--dt", lo=0, lo_open=True, unit="s"), default=None, help=_DT_HELP)
     _engine_opts(p, "default 3e-5 for spectra")
     p.set_defaults(func=_onset)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``simulate``, ``lyapunov``, ``poincare``, ``bifurcation`` and ``onset`` to ``sub``."""
+    _register_simulate(sub)
+    _register_lyapunov(sub)
+    _register_poincare(sub)
+    _register_bifurcation(sub)
+    _register_onset(sub)

@@ -87,10 +87,8 @@ def _plot(m, indicator: str, path: str, title: str) -> None:
     plt.close(fig)
 
 
-def _map(args) -> None:
-    from brakelib.studies import maps
-    from brakelib.dynamics.store import StoreExists, StoreMismatch
-
+def _map_inputs(args):
+    """The brake, both axes and the horizons of ``brakelib map``, each option checked."""
     base = params_from_args(args)
     x_name, x = _axis("--x", args.x)
     y_name, y = _axis("--y", args.y)
@@ -108,6 +106,48 @@ def _map(args) -> None:
         raise UsageError(f"--n-points={args.n_points}: must be >= 4")
     if not str(args.store).rstrip("/").endswith(".zarr"):
         raise UsageError(f"--store {args.store}: must end in .zarr")
+    return base, (x_name, x), (y_name, y), t_tr, t_tot
+
+
+def _map_text(args, m, progress) -> str:
+    """What ``brakelib map`` prints: the counts, the indicator's range, how to retry."""
+    c = m.counts
+    lines = [f"{m.lambda1.size} points in {args.store}: {c['ok']} ok, {c['failed']} failed, "
+             f"{c['unbounded']} unbounded, {c['missing']} missing ({progress.done} computed now, "
+             f"{m.seconds:.1f} s)"]
+    if args.indicator == "lambda1":
+        ok = m.status == "ok"
+        if ok.any():
+            lines.append(f"lambda1 from {np.min(m.lambda1[ok]):.4g} to {np.max(m.lambda1[ok]):.4g} 1/s; "
+                         f"chaotic at {int(np.count_nonzero(m.chaotic & ok))} points")
+    else:
+        lines.append(f"aperiodic (period 0) at {int(np.count_nonzero((m.period == 0) & (m.status == 'ok')))} "
+                     "points")
+    if c["failed"]:
+        lines.append("failed points are retried by rerunning the same command with --resume")
+    return "\n".join(lines)
+
+
+def _map_outputs(args, m, title: str) -> None:
+    """The --plot, --npz and --csv files of a finished map."""
+    if args.plot:
+        _plot(m, args.indicator, args.plot, title)
+    if args.npz or args.csv:
+        from brakelib.dynamics.store import as_sweep_result, open_store
+        from brakelib.dynamics.sweep import save_csv, save_npz
+
+        res = as_sweep_result(open_store(args.store))
+        if args.npz:
+            save_npz(res, args.npz)
+        if args.csv:
+            save_csv(res, args.csv)
+
+
+def _map(args) -> None:
+    from brakelib.studies import maps
+    from brakelib.dynamics.store import StoreExists, StoreMismatch
+
+    base, (x_name, x), (y_name, y), t_tr, t_tot = _map_inputs(args)
     client = backend_client(args)
     # SIGTERM (a batch system's stop, a closing session) ends like Ctrl-C: what is done stays stored
     signal.signal(signal.SIGTERM, lambda *a: sys.exit(143))
@@ -129,35 +169,8 @@ def _map(args) -> None:
     c = m.counts
     summary = {"store": str(args.store), "points": int(x.size * y.size), "ok": c["ok"], "failed": c["failed"],
                "unbounded": c["unbounded"], "seconds": round(m.seconds, 3)}
-    if args.plot:
-        _plot(m, args.indicator, args.plot, f"{base.name}: {args.indicator}")
-    if args.npz or args.csv:
-        from brakelib.dynamics.store import as_sweep_result, open_store
-        from brakelib.dynamics.sweep import save_csv, save_npz
-
-        res = as_sweep_result(open_store(args.store))
-        if args.npz:
-            save_npz(res, args.npz)
-        if args.csv:
-            save_csv(res, args.csv)
-
-    def text():
-        lines = [f"{summary['points']} points in {args.store}: {c['ok']} ok, {c['failed']} failed, "
-                 f"{c['unbounded']} unbounded, {c['missing']} missing ({progress.done} computed now, "
-                 f"{m.seconds:.1f} s)"]
-        if args.indicator == "lambda1":
-            ok = m.status == "ok"
-            if ok.any():
-                lines.append(f"lambda1 from {np.min(m.lambda1[ok]):.4g} to {np.max(m.lambda1[ok]):.4g} 1/s; "
-                             f"chaotic at {int(np.count_nonzero(m.chaotic & ok))} points")
-        else:
-            lines.append(f"aperiodic (period 0) at {int(np.count_nonzero((m.period == 0) & (m.status == 'ok')))} "
-                         "points")
-        if c["failed"]:
-            lines.append("failed points are retried by rerunning the same command with --resume")
-        return "\n".join(lines)
-
-    emit(args, summary, text)
+    _map_outputs(args, m, f"{base.name}: {args.indicator}")
+    emit(args, summary, lambda: _map_text(args, m, progress))
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -47,10 +47,9 @@ def _plot(result, path: str, title: str) -> None:
         plt.close(fig)
 
 
-def _propensity(args: argparse.Namespace) -> None:
-    from brakelib.dynamics.store import StoreExists, StoreMismatch
-    from brakelib.dynamics.system import Periods
-    from brakelib.studies.propensity import propensity
+def _propensity_inputs(args: argparse.Namespace):
+    """The outcomes, the brake and its scatter of ``brakelib propensity``, every option
+    checked against the others (exit 2 naming the flag)."""
     from brakelib.studies.scatter import read_scatter
 
     outcomes = _outcomes(args.outcome)
@@ -73,28 +72,48 @@ def _propensity(args: argparse.Namespace) -> None:
     if (args.backend != "local" or args.workers is not None) and not {"chaos", "negative_sliding_simulated"} & set(outcomes):
         raise UsageError(f"--{'backend' if args.backend != 'local' else 'workers'}: where the chaos samples run; "
                          "add --outcome chaos (or negative_sliding_simulated, or all)")
+    return outcomes, prm, scatter
+
+
+def _chaos_options(args: argparse.Namespace, outcomes, client) -> dict:
+    """The chaos samples' horizons and backend, with an estimate of their time and an
+    ETA after each chunk on stderr."""
+    from brakelib.dynamics.system import Periods
+
+    n = args.samples
+    chaos_kw = {"t_transient": Periods(args.transient_periods), "t_total": Periods(args.total_periods),
+                "chunk": args.chunk, "backend": args.backend, "client": client, "n_workers": args.workers}
+    if "chaos" not in outcomes:
+        return chaos_kw
+    rate = _CHAOS_SAMPLES_PER_S * 650.0 / (args.transient_periods + args.total_periods)
+    _say(f"chaos for {n} samples in chunks of {args.chunk}: about {n / rate:.0f} s on 2 cores (the real "
+         f"brake ran {_CHAOS_SAMPLES_PER_S:g} samples/s at 150 + 500 periods, kernels compiled); an ETA follows "
+         "each chunk")
+    last = [-math.inf]
+
+    def on_chunk(done, total, secs):
+        now = time.monotonic()
+        if now - last[0] >= 2.0 or done == total:
+            last[0] = now
+            eta = secs / done * (total - done)
+            _say(f"chaos {done}/{total} samples done, ETA {eta:.0f} s")
+
+    chaos_kw["on_chunk"] = on_chunk
+    return chaos_kw
+
+
+def _propensity(args: argparse.Namespace) -> None:
+    from brakelib.dynamics.store import StoreExists, StoreMismatch
+    from brakelib.dynamics.system import Periods
+    from brakelib.studies.propensity import propensity
+
+    outcomes, prm, scatter = _propensity_inputs(args)
     client = backend_client(args)
     n = args.samples
     if any(o != "chaos" for o in outcomes):
         est = n * _CLOSED_S_PER_SAMPLE
         _say(f"{n} samples, closed-form outcomes (about {max(est, 0.1):.1f} s on 2 cores)")
-    chaos_kw = {"t_transient": Periods(args.transient_periods), "t_total": Periods(args.total_periods),
-                "chunk": args.chunk, "backend": args.backend, "client": client, "n_workers": args.workers}
-    if "chaos" in outcomes:
-        rate = _CHAOS_SAMPLES_PER_S * 650.0 / (args.transient_periods + args.total_periods)
-        _say(f"chaos for {n} samples in chunks of {args.chunk}: about {n / rate:.0f} s on 2 cores (the real "
-             f"brake ran {_CHAOS_SAMPLES_PER_S:g} samples/s at 150 + 500 periods, kernels compiled); an ETA follows "
-             "each chunk")
-        last = [-math.inf]
-
-        def on_chunk(done, total, secs):
-            now = time.monotonic()
-            if now - last[0] >= 2.0 or done == total:
-                last[0] = now
-                eta = secs / done * (total - done)
-                _say(f"chaos {done}/{total} samples done, ETA {eta:.0f} s")
-
-        chaos_kw["on_chunk"] = on_chunk
+    chaos_kw = _chaos_options(args, outcomes, client)
     try:
         res = propensity(prm, scatter, n, outcomes, sampler=args.sampler, seed=args.seed, matrix=args.matrix,
                          sobol=args.sobol, sobol_n=args.sobol_samples, sobol_lambda1_n=args.sobol_lambda1,

@@ -33,9 +33,9 @@ have no verdict and are left out of the occurrence; a chunk whose task fails as 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -103,6 +103,91 @@ def _chunk_task(items, kw, threads: int | None = None) -> list[Outcome]:
     return _run_chunk([p for _, p in items], [i for i, _ in items], kw)
 
 
+@dataclass
+class _ChunkRun:
+    """The samples of one :func:`chaos_outcomes` call, run chunk by chunk in this process,
+    on a process pool or on Dask (:func:`brakelib.dynamics.sweep.sweep`), with the
+    outcome of each sample handed to a recorder."""
+
+    samples: Any
+    kw: dict
+    chunk: int
+    on_chunk: Callable[[int, int, float], None] | None
+    backend: str
+    client: Any
+    n_workers: int | None
+    t0: float = field(default_factory=time.perf_counter)
+
+    def chunks(self, todo, record, done) -> list:
+        """``todo`` in chunks of (index, Params); a sample whose Params are invalid is
+        recorded as failed at once."""
+        chunks = []
+        for a in range(0, len(todo), self.chunk):
+            items = []
+            for i in todo[a:a + self.chunk]:
+                try:
+                    items.append((int(i), self.samples.params(int(i))))
+                except ValueError as e:
+                    record(Outcome(int(i), FAILED, None, one_line(e)))
+                    done[0] += 1
+            if items:
+                chunks.append(items)
+        return chunks
+
+    def run(self, todo, record) -> int:
+        """Compute the samples ``todo``, each outcome to ``record``; the count computed."""
+        done = [0]
+        chunks = self.chunks(todo, record, done)
+
+        def finished(items, outs):
+            for o in outs:
+                record(o)
+            done[0] += len(items)
+            if self.on_chunk is not None:
+                self.on_chunk(done[0], len(todo), time.perf_counter() - self.t0)
+
+        if self.backend == "local" and self.n_workers is None:
+            for items in chunks:
+                finished(items, _chunk_task(items, self.kw))
+        else:
+            def unpack(out: Outcome):
+                items = chunks[out.index]
+                outs = out.value if out.status == OK else [Outcome(i, FAILED, None, out.message) for i, _ in items]
+                finished(items, outs)
+
+            sweep(partial(_chunk_task, kw=self.kw, threads=1), chunks, backend=self.backend, client=self.client,
+                  n_workers=self.n_workers, on_outcome=unpack)
+        return done[0]
+
+    def in_memory(self) -> ChaosResult:
+        n = self.samples.n
+        lam, se = np.full(n, np.nan), np.full(n, np.nan)
+        chaotic, status = np.zeros(n, bool), np.array([FAILED] * n, dtype=object)
+
+        def record(o: Outcome):
+            status[o.index] = o.status
+            if o.status == OK:
+                lam[o.index], se[o.index], chaotic[o.index] = o.value["lambda1"], o.value["stderr"], o.value["chaotic"]
+
+        computed = self.run(list(range(n)), record)
+        return ChaosResult(lam, se, chaotic, status.astype(str), computed, time.perf_counter() - self.t0)
+
+    def in_store(self, store, ident: dict, resume: bool) -> ChaosResult:
+        n = self.samples.n
+        with SweepStore(store, {"sample": np.arange(n, dtype=float)}, CHAOS_VARIABLES, ident, resume=resume,
+                        attrs={"title": "brakelib propensity: chaos outcome of each sample"},
+                        chunk_points=self.chunk, flush_seconds=5.0) as st:
+            todo = st.pending()
+            st.expect(todo)
+            computed = self.run(todo, st.record)
+        ds = open_store(store)
+        names = {v: k for k, v in STATUS_CODES.items()}
+        status = np.array([names[int(c)] for c in np.asarray(ds["status"].values)])
+        return ChaosResult(np.asarray(ds["lambda1"].values, float), np.asarray(ds["stderr"].values, float),
+                           np.asarray(ds["chaotic"].values, bool) & (status == OK), status, computed,
+                           time.perf_counter() - self.t0, str(store))
+
+
 def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL, *, chunk: int = 16,
                    store=None, resume: bool = False, identity: dict | None = None,
                    on_chunk: Callable[[int, int, float], None] | None = None, rtol: float | None = None,
@@ -122,67 +207,10 @@ def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL
         raise ValueError(f"backend={backend!r}: must be 'local' or 'dask'")
     if n_workers is not None and int(n_workers) < 1:
         raise ValueError(f"n_workers={n_workers!r}: must be >= 1")
-    t0 = time.perf_counter()
-    n = samples.n
-    kw = dict(t_transient=t_transient, t_total=t_total, rtol=rtol)
-    chunk = max(1, int(chunk))
-    in_process = backend == "local" and n_workers is None
-
-    def loop(todo, record):
-        chunks, done = [], [0]
-        for a in range(0, len(todo), chunk):
-            items = []
-            for i in todo[a:a + chunk]:
-                try:
-                    items.append((int(i), samples.params(int(i))))
-                except ValueError as e:
-                    record(Outcome(int(i), FAILED, None, one_line(e)))
-                    done[0] += 1
-            if items:
-                chunks.append(items)
-
-        def finished(items, outs):
-            for o in outs:
-                record(o)
-            done[0] += len(items)
-            if on_chunk is not None:
-                on_chunk(done[0], len(todo), time.perf_counter() - t0)
-
-        if in_process:
-            for items in chunks:
-                finished(items, _chunk_task(items, kw))
-        else:
-            def unpack(out: Outcome):
-                items = chunks[out.index]
-                outs = out.value if out.status == OK else [Outcome(i, FAILED, None, out.message) for i, _ in items]
-                finished(items, outs)
-
-            sweep(partial(_chunk_task, kw=kw, threads=1), chunks, backend=backend, client=client,
-                  n_workers=n_workers, on_outcome=unpack)
-        return done[0]
-
+    run = _ChunkRun(samples, dict(t_transient=t_transient, t_total=t_total, rtol=rtol), max(1, int(chunk)),
+                    on_chunk, backend, client, n_workers)
     if store is None:
-        lam, se = np.full(n, np.nan), np.full(n, np.nan)
-        chaotic, status = np.zeros(n, bool), np.array([FAILED] * n, dtype=object)
-
-        def record(o: Outcome):
-            status[o.index] = o.status
-            if o.status == OK:
-                lam[o.index], se[o.index], chaotic[o.index] = o.value["lambda1"], o.value["stderr"], o.value["chaotic"]
-
-        computed = loop(list(range(n)), record)
-        return ChaosResult(lam, se, chaotic, status.astype(str), computed, time.perf_counter() - t0)
+        return run.in_memory()
     ident = {"function": f"{__name__}.chaos_outcomes", **(identity or {}),
              "settings": {"t_transient": str(t_transient), "t_total": str(t_total), "rtol": rtol}}
-    with SweepStore(store, {"sample": np.arange(n, dtype=float)}, CHAOS_VARIABLES, ident, resume=resume,
-                    attrs={"title": "brakelib propensity: chaos outcome of each sample"},
-                    chunk_points=chunk, flush_seconds=5.0) as st:
-        todo = st.pending()
-        st.expect(todo)
-        computed = loop(todo, st.record)
-    ds = open_store(store)
-    names = {v: k for k, v in STATUS_CODES.items()}
-    status = np.array([names[int(c)] for c in np.asarray(ds["status"].values)])
-    return ChaosResult(np.asarray(ds["lambda1"].values, float), np.asarray(ds["stderr"].values, float),
-                       np.asarray(ds["chaotic"].values, bool) & (status == OK), status, computed,
-                       time.perf_counter() - t0, str(store))
+    return run.in_store(store, ident, resume)

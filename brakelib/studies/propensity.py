@@ -161,6 +161,49 @@ def _per_cell(samples: Samples, verdicts: dict, defined: dict) -> list:
     return out
 
 
+def _timed(timings: dict, key: str, fn, *args, **kwargs):
+    """``fn(*args, **kwargs)``, its wall time stored in ``timings[key]`` (s)."""
+    t = time.perf_counter()
+    out = fn(*args, **kwargs)
+    timings[key] = time.perf_counter() - t
+    return out
+
+
+def _closed_form(samples: Samples, closed: Sequence[str], timings: dict) -> tuple[dict, dict]:
+    """The closed-form verdicts of every sample (:mod:`brakelib.studies.linear`) and
+    where each is defined (eq. 21 is not everywhere)."""
+    verdicts, defined = {}, {}
+    if not closed:
+        return verdicts, defined
+    from brakelib.studies.linear import linear_outputs
+
+    lin = _timed(timings, "closed_form", linear_outputs, samples.values, eq21="negative_sliding" in closed)
+    for o in closed:
+        if o == "negative_sliding":
+            verdicts[o], defined[o] = lin.negative_sliding, lin.negative_sliding_defined
+        else:
+            verdicts[o], defined[o] = getattr(lin, o), np.ones(samples.n, bool)
+    return verdicts, defined
+
+
+def _sobol_tables(brake, scatter, seed, sobol, sobol_n, sobol_lambda1_n, chaos_kw, say, timings):
+    """The Sobol tables of the closed-form outputs and of lambda_1 (None where not asked for)."""
+    table = table_l1 = None
+    if sobol:
+        from brakelib.studies.sensitivity import brake_sensitivity
+
+        say(f"Sobol indices: {sobol_n} base samples x ({len(scatter.names)} + 2) closed-form evaluations")
+        table = _timed(timings, "sobol", brake_sensitivity, scatter, brake, n=sobol_n, seed=seed)
+    if sobol_lambda1_n > 0:
+        from brakelib.studies.sensitivity import lambda1_sensitivity
+
+        say(f"Sobol indices of lambda_1: {sobol_lambda1_n} base samples x ({len(scatter.names)} + 2) runs")
+        hz = {k: v for k, v in (chaos_kw or {}).items() if k in ("t_transient", "t_total", "chunk")}
+        table_l1 = _timed(timings, "sobol_lambda1", lambda1_sensitivity, scatter, brake, n=sobol_lambda1_n,
+                          seed=seed, **hz)
+    return table, table_l1
+
+
 def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Sequence[str] = CLOSED_FORM, *,
                sampler: str = "sobol", seed: int = 0, matrix: bool = False, sobol: bool = False,
                sobol_n: int = 1024, sobol_lambda1_n: int = 0, robust: bool = False, target: float = 0.01, store=None, resume: bool = False,
@@ -186,67 +229,33 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     timings = {}
-    samples = sample(scatter, brake, n, sampler=sampler, seed=seed, matrix=matrix)
-    timings["sampling"] = time.perf_counter() - t0
-    verdicts, defined = {}, {}
-    closed = [o for o in outcomes if o in CLOSED_FORM]
-    if closed:
-        from brakelib.studies.linear import linear_outputs
-
-        t = time.perf_counter()
-        lin = linear_outputs(samples.values, eq21="negative_sliding" in closed)
-        timings["closed_form"] = time.perf_counter() - t
-        for o in closed:
-            if o == "negative_sliding":
-                verdicts[o], defined[o] = lin.negative_sliding, lin.negative_sliding_defined
-            else:
-                verdicts[o], defined[o] = getattr(lin, o), np.ones(samples.n, bool)
-    chaos = None
+    samples = _timed(timings, "sampling", sample, scatter, brake, n, sampler=sampler, seed=seed, matrix=matrix)
+    verdicts, defined = _closed_form(samples, [o for o in outcomes if o in CLOSED_FORM], timings)
+    chaos = sliding = None
     if "chaos" in outcomes:
         from brakelib.studies.chaos import chaos_outcomes
 
         identity = {"brake": brake.as_dict(), "scatter": scatter.with_means(brake).as_dict(), "sampler": sampler,
                     "seed": int(seed), "samples": int(n), "matrix": bool(matrix)}
-        t = time.perf_counter()
-        chaos = chaos_outcomes(samples, store=store, resume=resume, identity=identity, **(chaos_kw or {}))
-        timings["chaos"] = time.perf_counter() - t
+        chaos = _timed(timings, "chaos", chaos_outcomes, samples, store=store, resume=resume, identity=identity,
+                       **(chaos_kw or {}))
         verdicts["chaos"], defined["chaos"] = chaos.chaotic, chaos.defined
-    sliding = None
     if "negative_sliding_simulated" in outcomes:
         from brakelib.studies.sliding import simulated_negative_sliding
 
         say(f"simulated negative sliding: one simulation for each of {samples.n} samples")
-        t = time.perf_counter()
-        sliding = simulated_negative_sliding(samples, **(sliding_kw or {}))
-        timings["negative_sliding_simulated"] = time.perf_counter() - t
+        sliding = _timed(timings, "negative_sliding_simulated", simulated_negative_sliding, samples,
+                         **(sliding_kw or {}))
         verdicts["negative_sliding_simulated"] = sliding.negative
         defined["negative_sliding_simulated"] = sliding.defined
     occ = {k: occurrence(k, verdicts[k], defined[k]) for k in outcomes}
     conv = {k: convergence(k, verdicts[k], defined[k]) for k in outcomes}
-    table = None
-    if sobol:
-        from brakelib.studies.sensitivity import brake_sensitivity
-
-        say(f"Sobol indices: {sobol_n} base samples x ({len(scatter.names)} + 2) closed-form evaluations")
-        t = time.perf_counter()
-        table = brake_sensitivity(scatter, brake, n=sobol_n, seed=seed)
-        timings["sobol"] = time.perf_counter() - t
-    table_l1 = None
-    if sobol_lambda1_n > 0:
-        from brakelib.studies.sensitivity import lambda1_sensitivity
-
-        say(f"Sobol indices of lambda_1: {sobol_lambda1_n} base samples x ({len(scatter.names)} + 2) runs")
-        t = time.perf_counter()
-        hz = {k: v for k, v in (chaos_kw or {}).items() if k in ("t_transient", "t_total", "chunk")}
-        table_l1 = lambda1_sensitivity(scatter, brake, n=sobol_lambda1_n, seed=seed, **hz)
-        timings["sobol_lambda1"] = time.perf_counter() - t
+    table, table_l1 = _sobol_tables(brake, scatter, seed, sobol, sobol_n, sobol_lambda1_n, chaos_kw, say, timings)
     rows = []
     if robust:
         from brakelib.studies.robust import robust_suppression
 
         say("robust suppression: 6 parameters x 2 directions, a bisection each")
-        t = time.perf_counter()
-        rows = robust_suppression(samples, target=target)
-        timings["robust"] = time.perf_counter() - t
+        rows = _timed(timings, "robust", robust_suppression, samples, target=target)
     return PropensityResult(samples.n, sampler, int(seed), occ, conv, _per_cell(samples, verdicts, defined), table,
                             rows, chaos, sliding, table_l1, time.perf_counter() - t0, timings)
