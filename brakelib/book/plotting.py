@@ -620,20 +620,8 @@ def _damper(ax, p0, p1, width: float = 0.05) -> None:
     ax.plot(*np.transpose([b, p1]), color="k", lw=1.0)
 
 
-def model_schematic(prm: Params):
-    """The two-mode model of the paper's Figures 2 and 7b, drawn for ``prm``: the
-    sprag mode a (m_a, k_a, c_a) along a strut at the sprag angle theta to the disk,
-    the out-of-plane mode b (m_b, k_b, c_b) normal to it, the contact stiffness k_H
-    between them, the normal and friction forces F_N, F_f (eq. 4) and, in the inset,
-    the sliding velocity V at the angle of attack theta_A (eq. 1). Values in SI."""
-    th = float(prm.theta)
-    fig, ax = plt.subplots(figsize=(8.2, 4.6))
-    ax.set_aspect("equal")
-    ax.axis("off")
-    # the disk surface, sliding at V
-    ax.fill_between([-1.9, 1.9], -0.12, 0.0, color="0.85")
-    ax.annotate("", xy=(1.75, -0.06), xytext=(1.05, -0.06), arrowprops=dict(arrowstyle="->", lw=1.2))
-    ax.text(1.4, -0.22, rf"disk, $V$ = {prm.V:.3g} m/s", ha="center", va="top")
+def _schematic_mode_a(ax, prm: Params, th: float):
+    """Mode a on its strut at the sprag angle, k_H to the disk, k_a and c_a to ground."""
     # contact point, k_H between the pad (mode a) and mode b
     c = np.array([0.0, 0.0])
     u = np.array([-np.cos(th), np.sin(th)])  # mode a's direction: strut at theta to the disk
@@ -657,6 +645,11 @@ def model_schematic(prm: Params):
     ax.plot(0.55 * np.cos(arc), 0.18 + 0.55 * np.sin(arc), color="C3", lw=1.0)
     ax.plot([-0.75, 0.0], [0.18, 0.18], color="C3", lw=0.6, ls=":")
     ax.text(-0.62, 0.27, rf"$\theta$ = {np.degrees(th):.3g}°", color="C3", ha="right", va="center")
+    return a_mass, u
+
+
+def _schematic_mode_b(ax, prm: Params):
+    """Mode b below the disk, normal to it, with k_b and c_b."""
     # mode b below the disk, normal to it
     b_mass = np.array([0.0, -0.55])
     ax.add_patch(mpl.patches.Rectangle(b_mass - [0.16, 0.12], 0.32, 0.24, fc="C1", ec="k", alpha=0.8))
@@ -667,6 +660,11 @@ def model_schematic(prm: Params):
     _damper(ax, b_mass + [0.08, -0.12], g_b + [0.08, 0])
     ax.plot([-0.22, 0.22], [g_b[1], g_b[1]], color="k", lw=2.5)
     ax.text(0.22, g_b[1] + 0.25, f"$k_b$ = {prm.k_b:.3g} N/m\n$c_b$ = {prm.c_b:.3g} N s/m", ha="left", va="center")
+    return b_mass
+
+
+def _schematic_forces(ax, prm: Params, a_mass, u, b_mass) -> None:
+    """The displacements y_a, y_b and the contact forces F_N, F_f (eq. 4)."""
     # displacements and forces at the contact
     ax.annotate("", xy=a_mass - 0.33 * u + [0.12, 0.12], xytext=a_mass + [0.12, 0.12],
                 arrowprops=dict(arrowstyle="->", color="C0"))
@@ -680,6 +678,10 @@ def model_schematic(prm: Params):
     ax.text(0.72, 0.3, r"$F_f = \delta_a\,\mu(\zeta)(N + F_N)$", color="C4", va="bottom")
     ax.text(-1.9, 1.55, rf"$N$ = {prm.N:.3g} N, $\delta_a$ = {prm.delta_a:+.0f}, $\mu_s$ = {prm.mu_s:.3g}",
             ha="left", va="top")
+
+
+def _schematic_inset(ax, prm: Params) -> None:
+    """Top view: the sliding velocity at the angle of attack theta_A (eq. 1)."""
     # inset: top view of the sliding velocity at the angle of attack
     ins = ax.inset_axes([0.74, 0.66, 0.25, 0.34])
     ins.set_aspect("equal")
@@ -695,6 +697,26 @@ def model_schematic(prm: Params):
     ins.set_xlim(-0.1, 1.4)
     ins.set_ylim(-0.45, 0.9)
     ins.set_title("top view (eq. 1)", fontsize=9)
+
+
+def model_schematic(prm: Params):
+    """The two-mode model of the paper's Figures 2 and 7b, drawn for ``prm``: the
+    sprag mode a (m_a, k_a, c_a) along a strut at the sprag angle theta to the disk,
+    the out-of-plane mode b (m_b, k_b, c_b) normal to it, the contact stiffness k_H
+    between them, the normal and friction forces F_N, F_f (eq. 4) and, in the inset,
+    the sliding velocity V at the angle of attack theta_A (eq. 1). Values in SI."""
+    th = float(prm.theta)
+    fig, ax = plt.subplots(figsize=(8.2, 4.6))
+    ax.set_aspect("equal")
+    ax.axis("off")
+    # the disk surface, sliding at V
+    ax.fill_between([-1.9, 1.9], -0.12, 0.0, color="0.85")
+    ax.annotate("", xy=(1.75, -0.06), xytext=(1.05, -0.06), arrowprops=dict(arrowstyle="->", lw=1.2))
+    ax.text(1.4, -0.22, rf"disk, $V$ = {prm.V:.3g} m/s", ha="center", va="top")
+    a_mass, u = _schematic_mode_a(ax, prm, th)
+    b_mass = _schematic_mode_b(ax, prm)
+    _schematic_forces(ax, prm, a_mass, u, b_mass)
+    _schematic_inset(ax, prm)
     ax.set_xlim(-1.95, 1.95)
     ax.set_ylim(-1.35, 1.6)
     fig.tight_layout()

@@ -59,12 +59,6 @@ class _Session:
     """One browser tab: its state, widgets and plots."""
 
     def __init__(self, doc, initial, params_file: str | None):
-        from bokeh.events import DocumentReady
-        from bokeh.layouts import column, row
-        from bokeh.models import (Button, ColumnDataSource, CustomJS, Div, PrintfTickFormatter, Select, Slider, Span,
-                                  TextInput)
-        from bokeh.plotting import figure
-
         from brakelib.cli import explore_state as ex
 
         self.ex, self.doc, self.params_file = ex, doc, params_file
@@ -72,8 +66,16 @@ class _Session:
         self.running = False
         self.state, errors = self._initial_state(initial, self._query(doc))
         self.brake = ex.brake(self.state, params_file)
-        base = self._base()
-        specs = ex.slider_specs(self.brake, base)
+        self._build_controls(ex.slider_specs(self.brake, self._base()))
+        self._build_analysis()
+        self._build_simulation()
+        self._layout(doc)
+        self.message.text = "\n".join(errors)
+        self._show_analysis()
+
+    def _build_controls(self, specs) -> None:
+        """The sliders, the preset menu, the exact-value box and the refusal message."""
+        from bokeh.models import Div, PrintfTickFormatter, Select, Slider, TextInput
 
         self.sliders = {}
         for name, s in specs.items():
@@ -90,16 +92,26 @@ class _Session:
         self.exact.on_change("value", self._on_exact)
         self.message = Div(text="", name="message", width=300, render_as_text=True,
                            styles={"color": "#b00020", "white-space": "pre-wrap"})
+
+    def _build_analysis(self) -> None:
+        """What updates as a slider moves: the brake, the verdict, the numbers, the eigenvalues."""
+        from bokeh.models import ColumnDataSource, Div, Span
+        from bokeh.plotting import figure
+
         self.label = Div(text="", name="brake", width=860)
         self.verdict = Div(text="", name="verdict", width=560, render_as_text=True, styles={"font-weight": "bold"})
         self.summary = Div(text="", name="summary", width=560)
-
         self.eig_source = ColumnDataSource({"re": [], "im": [], "color": []}, name="eigen-source")
         fig = figure(title="eigenvalues of the linearisation (1/s)", width=560, height=330, name="eigen-plot",
                      x_axis_label="Re λ (1/s)", y_axis_label="Im λ (rad/s)", tools="pan,wheel_zoom,reset,save")
         fig.scatter("re", "im", color="color", size=11, source=self.eig_source)
         fig.add_layout(Span(location=0, dimension="height", line_color="#888", line_dash="dashed"))
         self.eig_plot = fig
+
+    def _build_simulation(self) -> None:
+        """The simulate button, its status, lambda_1, the sound and the three plots."""
+        from bokeh.models import Button, ColumnDataSource, Div
+        from bokeh.plotting import figure
 
         self.button = Button(label="simulate", button_type="primary", name="simulate", width=140)
         self.button.on_click(self._on_simulate)
@@ -119,12 +131,18 @@ class _Session:
                                x_axis_label="y_a (m)", y_axis_label="v_a (m/s)", tools=tools)
         self.sec_plot.scatter("y_a", "v_a", source=self.sec_source, size=4, color="#c0392b")
 
+    def _layout(self, doc) -> None:
+        """The page: controls left, analysis and simulation right; the state into the URL."""
+        from bokeh.events import DocumentReady
+        from bokeh.layouts import column, row
+        from bokeh.models import CustomJS, Div
+
+        ex = self.ex
         # the settings into the address bar: the server writes the query here, the page moves it to the URL
         self.url_state = Div(text="", name="url-state", visible=False)
         self.url_state.js_on_change("text", CustomJS(code=(
             "const q = cb_obj.text; window.history.replaceState(null, '', q ? '?' + q : window.location.pathname);")))
         doc.on_event(DocumentReady, lambda event: self._write_url())
-
         main = [self.sliders[n] for n in ex.MAIN_SLIDERS]
         more = [self.sliders[n] for n in ex.OTHER_SLIDERS]
         controls = column(self.preset, *main, self.exact, self.message,
@@ -134,8 +152,6 @@ class _Session:
                      row(self.phase_plot, self.sec_plot), self.url_state, name="simulation")
         doc.add_root(row(controls, column(results, sim), name="layout"))
         doc.title = "brakelib explore"
-        self.message.text = "\n".join(errors)
-        self._show_analysis()
 
     # -- state -------------------------------------------------------------
     @staticmethod

@@ -31,6 +31,7 @@ import re
 import time
 import warnings
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -356,6 +357,69 @@ class SimulationResult:
     seconds: float
 
 
+def _part(say, reasons: dict, key: str, what: str, fn) -> None:
+    """Run one part of :func:`simulate`, its failure (a divergent run, a silent brake)
+    kept as ``reasons[key]``, its start and end told to ``say``."""
+    say(f"{what}...")
+    t1 = time.monotonic()
+    try:
+        with np.errstate(all="ignore"):
+            fn()
+    except (ValueError, RuntimeError, ArithmeticError) as e:
+        reasons[key] = str(e)
+        say(f"{what}: failed ({e})")
+    else:
+        say(f"{what}: done in {time.monotonic() - t1:.1f} s")
+
+
+def _history(params: Params, T: float, transient_periods: float, history_periods: float, out: dict) -> None:
+    from brakelib.model import equations
+
+    t_tr = transient_periods * T
+    t_end = t_tr + history_periods * T
+    sim = equations.simulate(params, t_end, method="dopri5", rtol=equations.RTOL,
+                             atol=equations.default_atol(params), t_transient=t_tr,
+                             n_out=max(int(history_periods * 100), 2))
+    out["t"], out["y"] = sim.t, sim.y
+
+
+def _section(params: Params, transient_periods: float, section_points: int, out: dict) -> None:
+    from brakelib.dynamics.poincare import poincare_section
+    from brakelib.dynamics.system import Periods
+    from brakelib.model import equations
+
+    paper = params.as_system().plane_defaults.get("y_b")
+    centre = float(equations.equilibrium(params).y[1])
+    sec = poincare_section(params, "y_b", paper if paper is not None else centre,
+                           t_transient=Periods(transient_periods), n_points=int(section_points))
+    if len(sec) < 2 and paper is not None:
+        out["section_note"] = (f"the orbit does not cross the paper's plane y_b = {paper:g} m: the section "
+                               f"is at the equilibrium's y_b = {centre:.4g} m")
+        sec = poincare_section(params, "y_b", centre, t_transient=Periods(transient_periods),
+                               n_points=int(section_points))
+    out["section"] = sec
+
+
+def _lambda1(params: Params, transient_periods: float, lyapunov_periods: float, out: dict) -> None:
+    from brakelib.dynamics import lyapunov
+    from brakelib.dynamics.system import Periods
+
+    spec = lyapunov.lyapunov_spectrum(params, Periods(transient_periods), Periods(lyapunov_periods),
+                                      n_vectors=1, rtol=lyapunov.INDICATOR_RTOL)
+    out["lambda1"], out["lambda1_stderr"] = float(spec.lambda1), float(spec.stderr[0])
+    out["chaotic"] = bool(spec.chaotic)
+
+
+def _sound(params: Params, transient_periods: float, audio_seconds: float, out: dict) -> None:
+    from brakelib.dynamics.audio import audio_html
+    from brakelib.dynamics.system import Periods
+    from brakelib.model.sound import squeal_audio
+
+    snd = squeal_audio(params, audio_seconds, t_transient=Periods(transient_periods),
+                       fade=min(0.01, audio_seconds / 4))
+    out["sound"], out["audio_html"] = snd, audio_html(snd, snd.caption())
+
+
 def simulate(params: Params, *, transient_periods: float = 100, history_periods: float = 30,
              section_points: int = 200, lyapunov_periods: float = 300, audio_seconds: float = 1.0,
              progress: Callable[[str], None] | None = None) -> SimulationResult:
@@ -398,12 +462,7 @@ def simulate(params: Params, *, transient_periods: float = 100, history_periods:
         The parts; a part that failed (a divergent run, a silent brake) is None
         with its reason.
     """
-    from brakelib.dynamics import lyapunov
-    from brakelib.dynamics.audio import audio_html
-    from brakelib.dynamics.poincare import poincare_section
-    from brakelib.dynamics.system import Periods
     from brakelib.model import equations
-    from brakelib.model.sound import squeal_audio
 
     say = progress or (lambda text: None)
     t0 = time.monotonic()
@@ -414,54 +473,12 @@ def simulate(params: Params, *, transient_periods: float = 100, history_periods:
                            "chaotic": None, "sound": None, "audio_html": None}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-
-        def part(key: str, what: str, fn):
-            say(f"{what}...")
-            t1 = time.monotonic()
-            try:
-                with np.errstate(all="ignore"):
-                    fn()
-            except (ValueError, RuntimeError, ArithmeticError) as e:
-                reasons[key] = str(e)
-                say(f"{what}: failed ({e})")
-            else:
-                say(f"{what}: done in {time.monotonic() - t1:.1f} s")
-
-        def history():
-            t_tr = transient_periods * T
-            t_end = t_tr + history_periods * T
-            sim = equations.simulate(params, t_end, method="dopri5", rtol=equations.RTOL,
-                                     atol=equations.default_atol(params), t_transient=t_tr,
-                                     n_out=max(int(history_periods * 100), 2))
-            out["t"], out["y"] = sim.t, sim.y
-
-        def section():
-            paper = params.as_system().plane_defaults.get("y_b")
-            centre = float(equations.equilibrium(params).y[1])
-            sec = poincare_section(params, "y_b", paper if paper is not None else centre,
-                                   t_transient=Periods(transient_periods), n_points=int(section_points))
-            if len(sec) < 2 and paper is not None:
-                out["section_note"] = (f"the orbit does not cross the paper's plane y_b = {paper:g} m: the section "
-                                       f"is at the equilibrium's y_b = {centre:.4g} m")
-                sec = poincare_section(params, "y_b", centre, t_transient=Periods(transient_periods),
-                                       n_points=int(section_points))
-            out["section"] = sec
-
-        def lam():
-            spec = lyapunov.lyapunov_spectrum(params, Periods(transient_periods), Periods(lyapunov_periods),
-                                              n_vectors=1, rtol=lyapunov.INDICATOR_RTOL)
-            out["lambda1"], out["lambda1_stderr"] = float(spec.lambda1), float(spec.stderr[0])
-            out["chaotic"] = bool(spec.chaotic)
-
-        def sound():
-            snd = squeal_audio(params, audio_seconds, t_transient=Periods(transient_periods),
-                               fade=min(0.01, audio_seconds / 4))
-            out["sound"], out["audio_html"] = snd, audio_html(snd, snd.caption())
-
-        part("history", "time history", history)
-        part("section", "Poincare section", section)
-        part("lyapunov", "lambda_1", lam)
-        part("sound", "sound", sound)
+        for key, what, fn in (
+                ("history", "time history", partial(_history, params, T, transient_periods, history_periods, out)),
+                ("section", "Poincare section", partial(_section, params, transient_periods, section_points, out)),
+                ("lyapunov", "lambda_1", partial(_lambda1, params, transient_periods, lyapunov_periods, out)),
+                ("sound", "sound", partial(_sound, params, transient_periods, audio_seconds, out))):
+            _part(say, reasons, key, what, fn)
     notes = list(dict.fromkeys(str(w.message) for w in caught))
     return SimulationResult(params=params, period=T, reasons=reasons, notes=notes,
                             seconds=time.monotonic() - t0, **out)

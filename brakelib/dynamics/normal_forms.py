@@ -275,6 +275,77 @@ def _coefficient(kind, D: _Derivatives, A, q, p, lam):
     return float(0.5 * (np.exp(-1j * th) * g).real)
 
 
+def _linear_part(D1: "_Derivatives", jacobian, s: np.ndarray, step: float) -> np.ndarray:
+    """The map's derivative at the fixed point in the scaled coordinates: given, or by
+    fourth-order central differences."""
+    m = s.size
+    if jacobian is not None:
+        A = np.asarray(jacobian, dtype=float)
+        if A.shape != (m, m):
+            raise ValueError(f"jacobian: must have shape ({m}, {m})")
+        return A * s[None, :] / s[:, None]
+    A = np.empty((m, m))
+    for j in range(m):
+        e = np.zeros(m)
+        e[j] = 1.0
+        A[:, j] = (8 * (D1.G(e, step) - D1.G(e, -step)) - (D1.G(e, 2 * step) - D1.G(e, -2 * step))) / (12 * step)
+    return A
+
+
+def _critical_pair(A: np.ndarray, kind):
+    """The bifurcation's kind (the critical multiplier nearest 1, -1 or the unit circle
+    when ``kind`` is None), its multiplier and its right and left eigenvectors q, p
+    with <p, q> = 1 (real for fold and flip, q of unit norm with its largest entry > 0)."""
+    if kind is None:
+        ev = np.linalg.eigvals(A)
+        dist = {"fold": np.min(np.abs(ev - 1.0)), "flip": np.min(np.abs(ev + 1.0)),
+                "ns": np.min(np.abs(np.abs(ev[ev.imag > 1e-8]) - 1.0)) if np.any(ev.imag > 1e-8) else np.inf}
+        kind = min(dist, key=dist.get)
+    else:
+        kind = _kind(kind)
+    target = {"fold": 1.0, "flip": -1.0}.get(kind)
+    if target is None:
+        target = _ns_target(A)
+    lam, q, p = _eig_pair(A, target)
+    if kind != "ns":
+        q, p = q.real.copy(), p.real.copy()
+        q /= np.linalg.norm(q)
+        if q[int(np.argmax(np.abs(q)))] < 0:
+            q = -q
+        p = p / float(p @ q)
+    return kind, lam, q, p
+
+
+def _richardson(kind: str, D1: "_Derivatives", A, pair, step: float, n_steps: int, noise_scale: float):
+    """The coefficient at 4h, 2h, h, h/2, ... (``n_steps`` steps at most): the error
+    estimate of each step from the two before (Richardson) plus the round-off
+    ``noise_scale`` / h^(power + 1); stops where it converges, is limited by round-off
+    or no longer improves. Returns the steps, coefficients and error estimates."""
+    q, p, lam = pair
+    power = 1 if kind == "fold" else 2
+    hs, cs, es = [], [], []
+    h = 4.0 * step
+    for j in range(n_steps):
+        try:
+            cj = _coefficient(kind, _Derivatives(D1.P, D1.x0, D1.s, h, cache=D1.cache), A, q, p, lam)
+        except RuntimeError:
+            cj = math.nan  # a map evaluation failed at this step (e.g. an orbit lost its section)
+        hs.append(h)
+        cs.append(cj)
+        if j >= 2:
+            # |c(h) - c(2h)| / 3 is the O(h^2) error of c(h); a quarter of |c(2h) - c(4h)|
+            # is what it should be: the larger guards against a chance agreement of c(h)
+            # and c(2h) outside the asymptotic range (an h^4 term cancelling the h^2 one)
+            noise = noise_scale / h ** (power + 1)
+            e = max(abs(cs[-1] - cs[-2]), abs(cs[-2] - cs[-3]) / 4) / 3 + noise
+            es.append(e if math.isfinite(e) else math.inf)
+            b = int(np.argmin(es))
+            if es[b] <= 1e-9 * abs(cs[b + 2]) or noise > 0.5 * es[b] or (b <= len(es) - 3 and es[b] < math.inf):
+                break  # converged, limited by round-off from here on, or no longer improving
+        h /= 2
+    return hs, cs, es
+
+
 def map_normal_form(P: Callable[[np.ndarray], np.ndarray], x0, kind=None, *, jacobian=None, scale=None,
                     step: float = 1e-2, map_error: float = 0.0, resonance_tol: float = 1e-2,
                     adaptive: bool = True, halvings: int = 10) -> NormalForm:
@@ -336,59 +407,11 @@ def map_normal_form(P: Callable[[np.ndarray], np.ndarray], x0, kind=None, *, jac
     if not (isinstance(step, (int, float)) and 0 < step < 1):
         raise ValueError(f"step={step!r}: must lie in (0, 1)")
     D1 = _Derivatives(P, x0, s, float(step))
-    if jacobian is None:
-        A = np.empty((m, m))
-        for j in range(m):
-            e = np.zeros(m)
-            e[j] = 1.0
-            # fourth-order central differences, in the scaled coordinates
-            A[:, j] = (8 * (D1.G(e, step) - D1.G(e, -step)) - (D1.G(e, 2 * step) - D1.G(e, -2 * step))) / (12 * step)
-    else:
-        A = np.asarray(jacobian, dtype=float)
-        if A.shape != (m, m):
-            raise ValueError(f"jacobian: must have shape ({m}, {m})")
-        A = A * s[None, :] / s[:, None]
-    if kind is None:
-        ev = np.linalg.eigvals(A)
-        dist = {"fold": np.min(np.abs(ev - 1.0)), "flip": np.min(np.abs(ev + 1.0)),
-                "ns": np.min(np.abs(np.abs(ev[ev.imag > 1e-8]) - 1.0)) if np.any(ev.imag > 1e-8) else np.inf}
-        kind = min(dist, key=dist.get)
-    else:
-        kind = _kind(kind)
-    target = {"fold": 1.0, "flip": -1.0}.get(kind)
-    if target is None:
-        target = _ns_target(A)
-    lam, q, p = _eig_pair(A, target)
-    if kind != "ns":
-        q, p = q.real.copy(), p.real.copy()
-        q /= np.linalg.norm(q)
-        if q[int(np.argmax(np.abs(q)))] < 0:
-            q = -q
-        p = p / float(p @ q)
-    # the coefficient at 4h, 2h, h, h/2, ...: the error estimate of each step from the
-    # two before (Richardson) plus the round-off; keep the step with the least
+    A = _linear_part(D1, jacobian, s, float(step))
+    kind, lam, q, p = _critical_pair(A, kind)
     power = 1 if kind == "fold" else 2
-    pn = float(np.linalg.norm(p))
-    hs, cs, es = [], [], []
-    h = 4.0 * float(step)
-    for j in range(int(halvings) + 3 if adaptive else 3):
-        try:
-            cj = _coefficient(kind, _Derivatives(P, x0, s, h, cache=D1.cache), A, q, p, lam)
-        except RuntimeError:
-            cj = math.nan  # a map evaluation failed at this step (e.g. an orbit lost its section)
-        hs.append(h)
-        cs.append(cj)
-        if j >= 2:
-            # |c(h) - c(2h)| / 3 is the O(h^2) error of c(h); a quarter of |c(2h) - c(4h)|
-            # is what it should be: the larger guards against a chance agreement of c(h)
-            # and c(2h) outside the asymptotic range (an h^4 term cancelling the h^2 one)
-            noise = pn * map_error / h ** (power + 1)
-            e = max(abs(cs[-1] - cs[-2]), abs(cs[-2] - cs[-3]) / 4) / 3 + noise
-            es.append(e if math.isfinite(e) else math.inf)
-            b = int(np.argmin(es))
-            if es[b] <= 1e-9 * abs(cs[b + 2]) or noise > 0.5 * es[b] or (b <= len(es) - 3 and es[b] < math.inf):
-                break  # converged, limited by round-off from here on, or no longer improving
-        h /= 2
+    hs, cs, es = _richardson(kind, D1, A, (q, p, lam), float(step), int(halvings) + 3 if adaptive else 3,
+                             float(np.linalg.norm(p)) * map_error)
     if not es or not math.isfinite(min(es)):
         raise RuntimeError("normal form: the map could not be differenced at any step "
                            f"from {step:g} down to {hs[-1]:g} (a failed or discontinuous map)")

@@ -158,6 +158,44 @@ def _linear_frequency(params: Params) -> tuple[float | None, str | None]:
     return (f, None) if math.isfinite(f) else (None, "not finite for these parameters")
 
 
+def _check_transpose(transpose) -> float:
+    try:
+        transpose = float(transpose)
+    except (TypeError, ValueError):
+        raise ValueError(f"transpose={transpose!r}: must be a number > 0 (the factor on every frequency)") from None
+    if not (math.isfinite(transpose) and transpose > 0):
+        raise ValueError(f"transpose={transpose!r}: must be a finite number > 0 (the factor on every frequency)")
+    return transpose
+
+
+def _radiating_signal(params: Params, quantity: str, t_out, t0: float, solver: dict) -> np.ndarray:
+    """``quantity`` of the simulated brake at the sample times ``t_out`` (model time, s),
+    checked finite and audible; ``solver``: y0, dt, method, rtol, atol of
+    :func:`~brakelib.model.equations.simulate` (None: the brake's defaults)."""
+    from brakelib.model.equations import RTOL, default_atol, simulate, squeal_period
+
+    kw = {}
+    if solver["method"] == "dopri5":
+        rtol = RTOL if solver["rtol"] is None else solver["rtol"]
+        kw = {"rtol": rtol, "atol": default_atol(params, rtol) if solver["atol"] is None else solver["atol"]}
+    try:
+        sim = simulate(params, float(t_out[-1]), y0=solver["y0"], dt=solver["dt"], method=solver["method"],
+                       t_out=t_out, t_transient=t0, **kw)
+    except RuntimeError as e:
+        raise ValueError(f"the simulation did not stay finite, no sound can be made: {e}") from None
+    index, unit, _ = QUANTITIES[quantity]
+    x = sim.y[:, index]
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"the simulation of {params.name} is not finite (nan or inf in {quantity}): no sound")
+    level = SILENCE * params.V if unit == "m/s" else SILENCE * params.V * squeal_period(params) / (2 * math.pi)
+    peak = float(np.max(np.abs(x)))
+    if peak <= level:
+        raise ValueError(f"{quantity} is silent after the transient (peak {peak:.3g} {unit} <= {level:.3g} {unit}, "
+                         f"{SILENCE:g} of the sliding speed V): the brake does not squeal at these parameters "
+                         f"(mu_s = {params.mu_s:g})")
+    return x
+
+
 def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, transpose: float | None = None,
                  quantity: str = "v_b", t_transient=None, fade: float = 0.01, gain="peak", method: str = "dopri5",
                  dt: float | None = None, rtol: float | None = None, atol: float | None = None,
@@ -187,7 +225,7 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     """
     from brakelib.dynamics import budget
     from brakelib.dynamics.system import Periods
-    from brakelib.model.equations import RTOL, default_atol, simulate, squeal_period
+    from brakelib.model.equations import squeal_period
 
     fs = _audio.check_sample_rate(sample_rate)
     duration = _audio.check_duration(duration)
@@ -196,16 +234,7 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     if quantity not in QUANTITIES:
         raise ValueError(f"quantity={quantity!r}: must be one of {', '.join(QUANTITIES)}")
     period = squeal_period(params)
-    if transpose is None:
-        transpose = auto_transpose(1.0 / period, fs)
-    else:
-        try:
-            transpose = float(transpose)
-        except (TypeError, ValueError):
-            raise ValueError(f"transpose={transpose!r}: must be a number > 0 (the factor on every frequency)") \
-                from None
-        if not (math.isfinite(transpose) and transpose > 0):
-            raise ValueError(f"transpose={transpose!r}: must be a finite number > 0 (the factor on every frequency)")
+    transpose = auto_transpose(1.0 / period, fs) if transpose is None else _check_transpose(transpose)
     if t_transient is None:
         t_transient = Periods(DEFAULT_TRANSIENT_PERIODS)
     t0 = params.as_system().seconds(t_transient, name="t_transient")
@@ -217,26 +246,8 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     if not np.all(np.diff(t_out) > 0):
         raise ValueError(f"transpose={transpose!r}: too small: the sample times do not advance in model time "
                          f"from t_transient={t0:g} s")
-    if method == "dopri5":
-        rtol = RTOL if rtol is None else rtol
-        atol = default_atol(params, rtol) if atol is None else atol
-        kw = {"rtol": rtol, "atol": atol}
-    else:
-        kw = {}
-    try:
-        sim = simulate(params, float(t_out[-1]), y0=y0, dt=dt, method=method, t_out=t_out, t_transient=t0, **kw)
-    except RuntimeError as e:
-        raise ValueError(f"the simulation did not stay finite, no sound can be made: {e}") from None
-    index, unit, _ = QUANTITIES[quantity]
-    x = sim.y[:, index]
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f"the simulation of {params.name} is not finite (nan or inf in {quantity}): no sound")
-    level = SILENCE * params.V if unit == "m/s" else SILENCE * params.V * period / (2 * math.pi)
-    peak = float(np.max(np.abs(x)))
-    if peak <= level:
-        raise ValueError(f"{quantity} is silent after the transient (peak {peak:.3g} {unit} <= {level:.3g} {unit}, "
-                         f"{SILENCE:g} of the sliding speed V): the brake does not squeal at these parameters "
-                         f"(mu_s = {params.mu_s:g})")
+    x = _radiating_signal(params, quantity, t_out, t0, dict(y0=y0, dt=dt, method=method, rtol=rtol, atol=atol))
+    unit = QUANTITIES[quantity][1]
     samples, full = _audio.render(x, fs, fade=fade, gain=gain, name=quantity)
     dom = _audio.dominant_frequency(samples, fs)
     squeal = dom / transpose
