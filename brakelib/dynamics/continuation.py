@@ -300,15 +300,24 @@ class _OrbitProblem:
         self.fl = fd_step
         self.atol_ref = atol_ref
 
+    def residual(self, u, lam):
+        """The shooting residual alone, from flows without the monodromy (a third of
+        the cost of :meth:`evaluate`): the engine's chord iterations."""
+        return self.sh.residual(u, self.fam.p_at(lam), atol_ref=self.atol_ref)
+
     def evaluate(self, u, lam, need_jac=True):
         p = self.fam.p_at(lam)
         segs = self.sh.flows(u, p, monodromy=True, atol_ref=self.atol_ref)
         R = self.sh.residual(u, p, segs)
         A = self.sh.jacobian(segs)
+        # R_lambda one-sided against R itself: the flow with the monodromy takes other
+        # steps than the one without (error control on the tangent too), but their ends
+        # differ by ~1e-12 of the orbit's extent, 1e-6 of the difference at h = 1e-6,
+        # below the O(h) truncation error (~1e-5 relative). R_lambda enters only the
+        # Newton direction and the tangent, never the points, which solve R = 0
         h = self.fl * max(abs(lam), 1.0)
         Rp = self.sh.residual(u, self.fam.p_at(lam + h), atol_ref=self.atol_ref)
-        Rm = self.sh.residual(u, self.fam.p_at(lam - h), atol_ref=self.atol_ref)
-        return R, A, (Rp - Rm) / (2 * h), (u, p, segs, R)
+        return R, A, (Rp - R) / h, (u, p, segs, R)
 
     def point(self, u, lam, info) -> BranchPoint:
         _, p, segs, R = info
@@ -376,11 +385,25 @@ class _Engine:
             t = -t
         return t / np.linalg.norm(t)
 
-    def correct(self, w_pred, t, w_ref=None, sigma=0.0):
-        """Newton on R = 0 and t . (w - w_ref) = sigma (w_ref defaults to w_pred)."""
+    def correct(self, w_pred, t, w_ref=None, sigma=0.0, chord=None, give_up=False):
+        """Newton on R = 0 and t . (w - w_ref) = sigma (w_ref defaults to w_pred).
+
+        ``chord``: the scaled Jacobian of a nearby point (the branch's last one); for a
+        problem that evaluates its residual alone, chord iterations with it come first
+        (:meth:`chord`) and Newton on the full evaluation finishes, so a point is
+        accepted by the same test as without. ``give_up``: None as soon as three
+        Newton iterations have not reduced the residual tenfold (a step along a
+        branch, which the caller then shortens, rather than the remaining iterations:
+        Newton converges quadratically where the branch is smooth, linearly at a
+        nonsmooth point such as a grazing of the orbit). Returns (w,
+        Js, info, iterations: chord and Newton steps) or None."""
         w = w_pred.copy()
         w_ref = w_pred if w_ref is None else w_ref
-        for it in range(self.st.max_newton):
+        its = 0
+        if chord is not None:
+            w, its = self.chord(w, t, w_ref, sigma, chord)
+        hist = []
+        for it in range(its, its + self.st.max_newton):
             u, lam = self.unw(w)
             try:
                 R, J, Jl, info = self.pb.evaluate(u, lam)
@@ -395,6 +418,9 @@ class _Engine:
                 return None
             if res < self.st.tol and abs(g) < self.st.tol:
                 return w, Js, info, it
+            hist.append(res)
+            if give_up and len(hist) > 3 and res > 0.1 * hist[-4]:
+                return None
             Aug = np.vstack([Js, t])
             try:
                 dw = np.linalg.solve(Aug, -np.concatenate([Rs, [g]]))
@@ -405,6 +431,42 @@ class _Engine:
                 dw *= 0.2 / step
             w = w + dw
         return None
+
+    def chord(self, w, t, w_ref, sigma, Js):
+        """Quasi-Newton iterations on the residual alone, for problems that provide
+        ``residual`` and whose residuals are states (row scale su): an orbit's flows
+        without the monodromy. The matrix [Js; t] starts from ``Js`` and takes
+        Broyden's rank-one update after each step (Dennis & Schnabel 1983, sec. 8.1;
+        the row t is exact). They stop below half the tolerance, when an iteration
+        contracts the residual less than twofold, or at a failed flow; returns (the
+        iterate of smallest residual, steps taken), unchanged for other problems."""
+        if not hasattr(self.pb, "residual") or getattr(self.pb, "rate_residual", False):
+            return w, 0
+        Aug = np.vstack([Js, t])
+        best, prev, steps, F_old, dw = w, math.inf, 0, None, None
+        for steps in range(self.st.max_newton):
+            u, lam = self.unw(w)
+            try:
+                F = np.append(self.pb.residual(u, lam) / self.su, t @ (w - w_ref) - sigma)
+            except (RuntimeError, ValueError):
+                break
+            res = float(np.max(np.abs(F)))
+            if not res < 0.5 * prev:  # slow, diverging or not finite: Newton takes over
+                break
+            best, prev = w, res
+            if res < 0.5 * self.st.tol:
+                break
+            if F_old is not None:
+                Aug[:-1] += np.outer((F - F_old - Aug @ dw)[:-1], dw) / (dw @ dw)
+            try:
+                dw = np.linalg.solve(Aug, -F)
+            except np.linalg.LinAlgError:
+                break
+            step = float(np.max(np.abs(dw)))
+            if step > 0.2:
+                dw *= 0.2 / step
+            w, F_old = w + dw, F
+        return best, steps
 
     def run(self, w0, t0, kind, index, max_points=None, stop_test=None):
         st = self.st
@@ -420,12 +482,16 @@ class _Engine:
         special: list[SpecialPoint] = []
         stop = "max_points"
         mp = max_points or st.max_points
+        # second-order predictor where correcting costs flows: the curvature from the last
+        # two tangents (None at the start and after a change of scale)
+        curved, kap = hasattr(self.pb, "residual"), None
         while len(pts) < mp:
             out = None
             while out is None:
-                out = self.correct(w + ds * t, t)
+                pred = w + ds * t if kap is None else w + ds * t + (0.5 * ds * ds) * kap
+                out = self.correct(pred, t, chord=Js, give_up=True)
                 if out is not None and (self.tangent(out[1], t) @ t < 0.9 or
-                                        np.linalg.norm(out[0] - (w + ds * t)) > 0.5 * ds):
+                                        np.linalg.norm(out[0] - pred) > 0.5 * ds):
                     out = None  # jumped along the branch or turned sharply: shorten the step
                 if out is None:
                     ds *= 0.5
@@ -450,13 +516,15 @@ class _Engine:
                     if sp is not None and not dup:
                         special.append(sp)
             pts.append(bp)
+            kap = (t_new - t) / ds if curved else None
             if hasattr(self.pb, "rescale"):
                 su_new = self.pb.rescale(bp, self.su)
                 if np.any(su_new > 1.5 * self.su):
                     w_new, t_new = self.convert(w_new, t_new, su_new)
+                    Js_new = kap = None  # in the old scale: no chord, first order for the next step
             ws.append(w_new)
             ts.append(t_new)
-            w, t = w_new, t_new
+            w, t, Js = w_new, t_new, Js_new
             if not self.lo <= lam_new <= self.hi:
                 stop = "end of range"
                 break
@@ -484,8 +552,8 @@ class _Engine:
         if sb <= 0:
             return None
 
-        def at(sig):
-            out = self.correct(wa + sig * ta, ta, w_ref=wa, sigma=sig)
+        def at(sig, chord=None):
+            out = self.correct(wa + sig * ta, ta, w_ref=wa, sigma=sig, chord=chord)
             if out is None:
                 return None
             w, Js, info, _ = out
@@ -494,7 +562,7 @@ class _Engine:
             return self.pb.tests(bp)[name], bp, w, Js
 
         A = at(0.0)
-        B = at(sb)
+        B = None if A is None else at(sb, A[3])
         if A is None or B is None:
             return None
         sa, fa, fb = 0.0, A[0], B[0]
@@ -506,7 +574,7 @@ class _Engine:
             sm = (sa * fb - sb * fa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
             if not sa < sm < sb:
                 sm = 0.5 * (sa + sb)
-            M = at(sm)
+            M = at(sm, A[3])
             if M is None:
                 return None
             if np.sign(M[0]) == np.sign(fa):
@@ -989,8 +1057,8 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
         except RuntimeError:
             break
         # a shorter step for each doubling: the cascade compresses by ~4.67
-        st = ContinuationSettings(**{**st.__dict__, "ds": max(st.ds / 3, st.ds_min),
-                                     "ds_max": max(st.ds_max / 3, st.ds_min)})
+        st = ContinuationSettings(**{**st.__dict__, "ds": max(st.ds / 2, st.ds_min),
+                                     "ds_max": max(st.ds_max / 2, st.ds_min)})
     return branches, pds
 
 
