@@ -137,7 +137,7 @@ def test_periodic_schur_against_the_formed_product():
 def brake():
     s = fundamental(mu_s=0.5).as_system()  # the small cycle born at the Hopf point mu_s ~ 0.3215
     o = O.periodic_orbit(s, [0.98666759, 0.27507338, 0.0, -0.04619557], "v_a", 0.0, 1)
-    c = C.collocation_orbit(s, o, plane="v_a", value=0.0, settings=C.CollocationSettings(intervals=300))
+    c = C.collocation_orbit(s, o, plane="v_a", value=0.0)  # 200 intervals of degree 4, one redistribution
     return s, o, c
 
 
@@ -151,25 +151,45 @@ def test_collocation_agrees_with_shooting_on_the_brake(brake):
     np.testing.assert_allclose(c.points, o.points, atol=1e-7 * np.abs(o.points).max())
 
 
-def test_the_stick_zone_multiplier_satisfies_liouvilles_formula(brake):
+def _liouville(s, y0, T):
+    """int_0^T trace J dt along the flow from y0, and the state at T, by scipy's DOP853
+    (independent of both methods)."""
     from scipy.integrate import solve_ivp
 
-    s, o, c = brake
-    out, J = np.empty(4), np.empty((4, 4))
+    out, J = np.empty(s.n), np.empty((s.n, s.n))
 
-    def f(_, y):  # the orbit and int_0^t trace J dt, by scipy (independent of both methods)
-        s.rhs(y[:4], s.p, out)
-        s.jac(y[:4], s.p, J)
+    def f(_, y):
+        s.rhs(y[:-1], s.p, out)
+        s.jac(y[:-1], s.p, J)
         return np.r_[out, np.trace(J)]
 
-    r = solve_ivp(f, (0.0, c.period), np.r_[c.points[0], 0.0], method="DOP853", rtol=1e-12, atol=1e-13)
-    np.testing.assert_allclose(r.y[:4, -1], c.points[0], atol=1e-9)  # one period later, back on the orbit
+    r = solve_ivp(f, (0.0, T), np.r_[y0, 0.0], method="DOP853", rtol=1e-12, atol=1e-13)
+    return r.y[-1, -1], r.y[:-1, -1]
+
+
+def test_the_stick_zone_multiplier_satisfies_liouvilles_formula(brake):
+    s, o, c = brake
+    trace, end = _liouville(s, c.points[0], c.period)
+    np.testing.assert_allclose(end, c.points[0], atol=1e-9)  # one period later, back on the orbit
     # prod of all multipliers = exp(int_0^T trace J dt), in logs
-    assert c.floquet_log_moduli.sum() == pytest.approx(r.y[4, -1], rel=1e-6)
+    assert c.floquet_log_moduli.sum() == pytest.approx(trace, rel=1e-8)
     # hence the stick-zone multiplier, ~3e-13: below what one formed monodromy resolves
-    stick = r.y[4, -1] - c.log_moduli[:2].sum()
-    assert c.log_moduli[2] == pytest.approx(stick, rel=1e-6)
-    assert c.multipliers[2].real == pytest.approx(math.exp(stick), rel=1e-5) and c.multipliers[2] < 1e-12
+    stick = trace - c.log_moduli[:2].sum()
+    assert c.log_moduli[2] == pytest.approx(stick, rel=1e-8)
+    assert c.multipliers[2].real == pytest.approx(math.exp(stick), rel=1e-6) and c.multipliers[2] < 1e-12
+
+
+def test_collocation_agrees_with_shooting_on_the_real_brake():
+    from brakelib.model.presets import real
+
+    s = real().as_system()
+    o = O.orbit_from_simulation(s, "v_a", 0.0, 1, n_points=48)
+    c = C.collocation_orbit(s, o, plane="v_a", value=0.0)
+    assert c.period == pytest.approx(o.period, rel=1e-7)
+    np.testing.assert_allclose(c.multipliers[:2], o.multipliers[:2], rtol=1e-6)
+    assert abs(c.trivial - 1.0) < 1e-8
+    trace, _ = _liouville(s, c.points[0], c.period)
+    assert c.floquet_log_moduli.sum() == pytest.approx(trace, rel=1e-6) and c.log_moduli[-1] < -50
 
 
 def test_periodic_orbit_dispatches_to_collocation(brake):
@@ -198,3 +218,71 @@ def test_bad_input_is_rejected():
         C.collocation_orbit(s, _circle_guess(2), plane="y", direction=0)
     with pytest.raises(RuntimeError, match="did not converge"):
         C.collocation_orbit(s, _circle_guess(2, radius=3.0, period=1.0), settings=C.CollocationSettings(max_iter=2))
+
+
+# ---------------------------------------------------------------------------- continuation
+def test_bautin_fold_of_cycles_by_collocation_continuation():
+    from brakelib.dynamics import continuation as Cn
+    from brakelib.dynamics.systems import bautin_system
+
+    beta, omega = 1.0, 1.0
+    s = bautin_system(mu=0.2, beta=beta, omega=omega)
+    o = C.collocation_orbit(s, _circle_guess(2, 1.1, 2 * math.pi), plane="y", value=0.0,
+                            settings=C.CollocationSettings(intervals=20))
+    br = Cn.continue_orbits(s, 0, (-0.5, 0.2), o, 0.2, direction=-1, method="collocation", max_points=60)
+    lpc = [p for p in br.special if p.type == "LPC"]
+    assert len(lpc) == 1 and lpc[0].accuracy < 1e-6
+    assert lpc[0].value == pytest.approx(-beta ** 2 / 4, abs=1e-8)  # closed form
+    assert lpc[0].state[0] == pytest.approx(math.sqrt(beta / 2), abs=1e-3)
+    T = 2 * math.pi / omega
+    for p in br.points[::7]:
+        r2 = p.state[0] ** 2  # on a cycle: mu + beta r^2 - r^4 = 0; radial multiplier exp(2 r^2 (beta - 2 r^2) T)
+        assert p.value + beta * r2 - r2 * r2 == pytest.approx(0.0, abs=1e-9)
+        assert p.period == pytest.approx(T, rel=1e-10)
+        assert p.orbit.log_moduli[0] == pytest.approx(2 * r2 * (beta - 2 * r2) * T, rel=1e-7, abs=1e-9)
+    assert br.points[0].stable and not br.points[-1].stable
+
+
+def test_brake_period_doubling_by_collocation_equals_shooting():
+    from brakelib.dynamics import continuation as Cn
+
+    base = fundamental()
+    s = base.replace(mu_s=0.5).as_system()
+    o = O.periodic_orbit(s, [0.98666759, 0.27507338, 0.0, -0.04619557], "v_a", 0.0, 1)
+    stop = lambda bp, sp: any(x.type == "PD" for x in sp)  # noqa: E731
+    sh = Cn.continue_orbits(base, "mu_s", (0.3, 0.9), o, 0.5, max_points=300, resections=0, stop_test=stop)
+    pd_s = [x for x in sh.special if x.type == "PD"][0]
+    # start collocation a little before the doubling, from a shooting point of that branch
+    start = [p for p in sh.points if p.value < pd_s.value - 0.01][-1]
+    co = Cn.continue_orbits(base, "mu_s", (0.3, 0.9), start.orbit, start.value, max_points=60, stop_test=stop,
+                            method="collocation")
+    pd_c = [x for x in co.special if x.type == "PD"][0]
+    assert pd_c.value == pytest.approx(pd_s.value, abs=1e-7)
+    assert pd_c.period == pytest.approx(pd_s.period, rel=1e-7)
+    m = pd_c.orbit.multipliers
+    assert np.min(np.abs(m + 1.0)) < 1e-6
+    # the stick zone's contraction there, exp(-211), which shooting puts at round-off
+    # (~1e-15): Liouville's formula, with the default mesh (half of it placed by the
+    # stiffness), and not with AUTO's monitor alone, which misses the stiff stretch
+    sys_pd = base.replace(mu_s=pd_s.value).as_system()
+    trace, _ = _liouville(sys_pd, pd_s.orbit.points[0], pd_s.orbit.period)
+    c = C.collocation_orbit(sys_pd, pd_s.orbit)
+    assert c.floquet_log_moduli.sum() == pytest.approx(trace, rel=2e-5) and trace < -200
+    auto = C.collocation_orbit(sys_pd, pd_s.orbit, settings=C.CollocationSettings(stiff_share=0.0))
+    assert abs(auto.floquet_log_moduli.sum() - trace) > 0.1 * abs(trace)
+
+
+def test_cli_continue_by_collocation(capsys):
+    import json
+
+    from brakelib.cli import main
+
+    rc = main(["continue", "--preset", "fundamental", "--param", "mu_s", "--range", "0.3", "0.36", "--json",
+               "--method", "collocation"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "collocation"
+    cyc = [b for b in out["branches"] if b["kind"] == "periodic"]
+    assert len(cyc) == 1 and cyc[0]["points"][-1]["value"] >= 0.36 and cyc[0]["points"][0]["stable"]
+    assert main(["continue", "--preset", "fundamental", "--param", "mu_s", "--range", "0.3", "0.36",
+                 "--method", "collocation", "--normal-forms"]) != 0

@@ -58,6 +58,9 @@ def _continue(args):
     from brakelib.dynamics import continuation as C
 
     prm = params_from_args(args)
+    if args.method == "collocation" and (args.curve is not None or args.normal_forms):
+        raise UsageError("--method collocation: one-parameter continuation only, without --curve and "
+                         "--normal-forms (those run on the shooting orbits' return maps)")
     if args.curve is not None:
         return _curve(args, prm)
     if args.param2 is not None or args.range2 is not None:
@@ -78,10 +81,10 @@ def _continue(args):
     try:
         res = C.analyse(prm, args.param, (a, b), start=args.start, at=at, plane=args.plane,
                         max_doublings=args.max_doublings, approach_from=args.approach_from, progress=progress,
-                        settings=C.ContinuationSettings(normal_forms=args.normal_forms))
+                        settings=C.ContinuationSettings(normal_forms=args.normal_forms), method=args.method)
     except (ValueError, RuntimeError) as e:
         raise UsageError(str(e)) from None
-    payload = {**res.as_dict(), "params": prm.as_dict()}
+    payload = {**res.as_dict(), "method": args.method, "params": prm.as_dict()}
 
     def text():
         lines = [f"continuation in {args.param} over [{a:g}, {b:g}] ({prm.name}), from {args.start}"]
@@ -125,6 +128,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--normal-forms", action="store_true",
                    help="the normal-form coefficient and criticality of each LPC, PD and NS point "
                         "(brakelib.dynamics.normal_forms; ~1-2%% more time)")
+    p.add_argument("--method", choices=("shooting", "collocation"), default="shooting",
+                   help="periodic orbits by multiple shooting on the section (default; with branch switching "
+                        "at period doublings) or by orthogonal collocation (brakelib.dynamics.collocation: "
+                        "every multiplier resolved, no branch switching)")
     p.add_argument("--curve", choices=("HB",), default=None,
                    help="continue the Hopf curve in two parameters (--param, --param2) as a curve, with its "
                         "Bogdanov-Takens, Bautin, zero-Hopf and double-Hopf points (brakelib.dynamics.hopf_curve)")

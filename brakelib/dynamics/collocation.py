@@ -24,7 +24,17 @@ Mesh adaptation (AUTO's ``ADAPT``, Russell & Christiansen 1978): the m-th deriva
 of u is constant on each interval; its jumps between neighbouring intervals estimate
 the (m+1)-th derivative, and the mesh is redistributed so that each interval carries
 the same share of int |u^(m+1)|^(1/(m+1)) ds (each coordinate relative to its extent
-over the orbit), then the problem is solved again on the new mesh.
+over the orbit), then the problem is solved again on the new mesh. That monitor
+follows the solution, not its linearisation: a stiff stretch where the solution is
+smooth (the brake's stick zone, where the friction slope gives decay rates of
+~1000/s) gets few intervals, and there Gauss collocation's transfer over an interval
+is the (m, m) Pade approximant of exp(h T J), which damps a decay z = h T lambda by
+far too little once |z| >> 1 (|R(z)| -> 1). So by default half the intervals
+equidistribute AUTO's monitor and half the stiffness T max|eig J| (the density is
+the sum of the two, each normalised; ``stiff_share``): the contraction of the stick
+zone (e.g. exp(-211) at the fundamental model's first period doubling) then comes
+out to ~1e-5 with 200 intervals, where AUTO's monitor alone misses it by orders of
+magnitude.
 
 Floquet multipliers by block elimination. Linearised about the solution, the
 collocation equations of interval j determine its interior and end node values from
@@ -49,16 +59,21 @@ natural logarithms; Floquet exponents log|m| / T in 1/time unit.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numba import njit
 
+from brakelib.dynamics.continuation import Branch, BranchPoint, ContinuationSettings, SpecialPoint, _Engine, \
+    _OrbitProblem, family
 from brakelib.dynamics.system import System, as_system
 
-__all__ = ["CollocationSettings", "CollocationOrbit", "collocation_orbit", "periodic_schur_multipliers"]
+__all__ = ["CollocationSettings", "CollocationOrbit", "collocation_orbit", "periodic_schur_multipliers",
+           "BRANCH_SETTINGS", "ADAPT_EVERY"]
 
 MAX_DEGREE = 7
+#: the largest ratio of moduli within one block of the periodic QR iteration
+SPREAD = 1e4
 
 
 # ---------------------------------------------------------------------------- settings and result
@@ -73,7 +88,12 @@ class CollocationSettings:
     ``tol``: Newton tolerance on the step (each coordinate relative to its extent
     over the orbit, the period relative to itself); ``max_iter``: Newton iterations
     per solve; ``sweeps``: at most this many periodic-QR sweeps for the multipliers;
-    ``block_tol``: below-block entries of W treated as zero.
+    ``block_tol``: relative size of the entries of W below a block treated as zero
+    (:func:`periodic_schur_multipliers`); ``stiff_share``: the
+    share of the intervals that a redistribution places by the stiffness (T times
+    the largest |eigenvalue| of the Jacobian) rather than by AUTO's monitor, so that
+    fast decays (the multipliers far below the largest) are resolved (0: AUTO's
+    monitor alone).
     """
 
     intervals: int = 200
@@ -84,6 +104,7 @@ class CollocationSettings:
     max_iter: int = 25
     sweeps: int = 3000
     block_tol: float = 1e-13
+    stiff_share: float = 0.5
 
     def __post_init__(self):
         if isinstance(self.intervals, bool) or int(self.intervals) != self.intervals or self.intervals < 2:
@@ -100,6 +121,8 @@ class CollocationSettings:
             raise ValueError(f"max_iter={self.max_iter!r}, sweeps={self.sweeps!r}: must be >= 1")
         if not (0 < self.block_tol < 1e-2):
             raise ValueError(f"block_tol={self.block_tol!r}: must be in (0, 1e-2)")
+        if not (0 <= self.stiff_share < 1):
+            raise ValueError(f"stiff_share={self.stiff_share!r}: must be in [0, 1)")
 
 
 @dataclass(frozen=True)
@@ -120,7 +143,8 @@ class CollocationOrbit:
     (N + 1 points in [0, 1], scaled time), ``degree``, ``nodes`` (the interpolation
     nodes in [0, 1]), ``states`` (N, m, n: u at the nodes of each interval, the last
     node being the next interval's first), ``sweeps`` (periodic-QR sweeps used) and
-    ``blocks`` (sizes of the diagonal blocks the multipliers came from).
+    ``blocks`` (sizes of the diagonal blocks the multipliers came from) and
+    ``settings`` (the discretisation: intervals, degree, nodes).
     """
 
     period: float
@@ -146,6 +170,7 @@ class CollocationOrbit:
     crossings: int = 0
     sweeps: int = 0
     blocks: tuple = ()
+    settings: CollocationSettings | None = field(default=None, repr=False)
 
     @property
     def stable(self) -> bool:
@@ -334,36 +359,27 @@ def _partition(W: np.ndarray, tol: float) -> list[int]:
     return [b - a for a, b in zip(cuts[:-1], cuts[1:])]
 
 
-def _settled(W, prev, sizes) -> bool:
-    """Whether each 2 x 2 block of W stays coupled: its subdiagonal entry shrank by less
-    than 10% in the last sweep (a complex pair, or two moduli within 10%, whose block
-    eigenvalues are accurate), rather than decaying towards a split."""
-    a = 0
-    for b in sizes:
-        if b == 2 and abs(W[a + 1, a]) < 0.9 * abs(prev[a + 1, a]):
-            return False
-        a += b
-    return True
-
-
 def periodic_schur_multipliers(Phi, *, sweeps: int = 3000, tol: float = 1e-13):
     """Eigenvalues of the cyclic product M = Phi_(N-1) ... Phi_0, without forming it.
 
     Periodic QR (orthogonal) iteration on the cyclic product (module docstring;
     Bojanczyk, Golub & Van Dooren 1992): sweeps until W = Q_(-1)^T Q_(N-1) is block
-    upper triangular with blocks of at most 2 (entries below the blocks < ``tol``)
-    that no longer decay towards a split (complex pairs, or moduli within 10%),
+    upper triangular (the entries below each block under ``tol``; they converge like
+    the modulus ratio across the block per sweep, down to round-off, which is a
+    backward error of the factors, not of their product) with blocks whose diagonal
+    moduli lie within a factor :data:`SPREAD`,
     then per block the eigenvalues of W_bb times the normalised product of the R_j
-    blocks, with the log of its scale kept apart.
+    blocks, with the log of its scale kept apart: a block's eigenvalues are resolved
+    to ~1e-16 SPREAD of its largest, and the blocks' scales exactly.
 
     Parameters
     ----------
     Phi : array_like, shape (N, n, n)
         The factors, in the order they act (Phi_0 first).
     sweeps : int
-        At most this many sweeps (then blocks of any size are accepted).
+        At most this many sweeps (then the blocks found are accepted).
     tol : float
-        Below-block entries of W counted as zero.
+        Entries of W below a block counted as zero.
 
     Returns
     -------
@@ -386,14 +402,16 @@ def periodic_schur_multipliers(Phi, *, sweeps: int = 3000, tol: float = 1e-13):
     """
     Phi = np.ascontiguousarray(Phi, dtype=float)
     N, n = Phi.shape[0], Phi.shape[1]
-    Q, prev = np.eye(n), None
+    Q = np.eye(n)
     for used in range(1, int(sweeps) + 1):
         Qn, R = _pqr_sweep(Phi, Q)
         W = Q.T @ Qn
+        L = np.sum(np.log(np.einsum("jkk->jk", R)), axis=0)
         sizes = _partition(W, tol)
-        if prev is not None and max(sizes) <= 2 and _settled(W, prev, sizes):
+        ends = np.cumsum(sizes)
+        if max(float(np.ptp(L[e - b:e])) for b, e in zip(sizes, ends)) <= math.log(SPREAD):
             break
-        Q, prev = Qn, W
+        Q = Qn
     vals, logs = [], []
     a = 0
     for b in sizes:
@@ -434,12 +452,14 @@ def _newton(pb: _Problem, U, T, Uref, st: CollocationSettings, label: str):
 
     uref_z, duref_z = pb.at_gauss(Uref)
     span = _span(Uref)
-    hist, step = [], math.inf
+    hist, step, prev = [], math.inf, math.inf
     for it in range(st.max_iter + 1):
         R, A, _, Jz = pb.system(U, T, uref_z, duref_z)
         res = float(np.max(np.abs(R[:-1].reshape(U.shape[0], -1, U.shape[2])) / span))
         hist.append(res)
-        if step < st.tol:
+        # converged; or at the round-off floor (a small cycle far from the origin:
+        # relative steps that no longer halve, below 1e3 tol)
+        if step < st.tol or (step < 1e3 * st.tol and step > 0.5 * prev):
             return U, T, res, tuple(hist), it, Jz
         if it == st.max_iter or not np.isfinite(res) or (it > 3 and res > 1e3 * hist[0]):
             break
@@ -448,7 +468,7 @@ def _newton(pb: _Problem, U, T, Uref, st: CollocationSettings, label: str):
         except RuntimeError:  # singular: the phase condition or the guess is degenerate
             break
         dU, dT = dx[:-1].reshape(U.shape), float(dx[-1])
-        step = max(float(np.max(np.abs(dU) / span)), abs(dT) / abs(T))
+        prev, step = step, max(float(np.max(np.abs(dU) / span)), abs(dT) / abs(T))
         if not np.isfinite(step):
             break
         lim = 0.5 / step if step > 0.5 else 1.0  # damp steps beyond half the orbit's extent
@@ -459,18 +479,28 @@ def _newton(pb: _Problem, U, T, Uref, st: CollocationSettings, label: str):
                        f"(scaled residuals {h})")
 
 
-def _redistribute(mesh, U, basis: _Basis) -> np.ndarray:
-    """A new mesh equidistributing |u^(m+1)|^(1/(m+1)) (AUTO's monitor, module doc)."""
+def _redistribute(mesh, U, basis: _Basis, rates, share: float) -> np.ndarray:
+    """A new mesh equidistributing |u^(m+1)|^(1/(m+1)) (AUTO's monitor) for a share
+    1 - ``share`` of the intervals, and the stiffness ``rates`` (per interval, T x the
+    largest |eigenvalue| of J: the decay per unit scaled time) for ``share`` (module doc)."""
     m = basis.m
     h = np.diff(mesh)
     dm = np.einsum("l,jln->jn", basis.Dm, _extended(U)) / h[:, None] ** m / _span(U)
     jump = np.abs(dm - np.roll(dm, 1, axis=0)) / (0.5 * (h + np.roll(h, 1)))[:, None]  # at mesh point j
     e = np.max(0.5 * (jump + np.roll(jump, -1, axis=0)), axis=1) ** (1.0 / (m + 1))
     e = np.maximum(e, 1e-2 * max(float(np.mean(e)), 1e-300))  # no interval empties entirely
-    cum = np.concatenate([[0.0], np.cumsum(e * h)])
+    d = (1.0 - share) * e / float(np.sum(e * h))
+    if share > 0:
+        d = d + share * rates / max(float(np.sum(rates * h)), 1e-300)
+    cum = np.concatenate([[0.0], np.cumsum(d * h)])
     new = np.interp(np.linspace(0.0, cum[-1], h.size + 1), cum, mesh)
     new[0], new[-1] = 0.0, 1.0
     return new
+
+
+def _rates(T, Jz) -> np.ndarray:
+    """Per interval: T x the largest |eigenvalue| of J over its Gauss points."""
+    return abs(T) * np.max(np.abs(np.linalg.eigvals(Jz)), axis=(1, 2))
 
 
 def _on_mesh(mesh, nodes, fn) -> np.ndarray:
@@ -612,7 +642,7 @@ def collocation_orbit(system, guess, period: float | None = None, *, plane=None,
         pb = _Problem(sys_, pvec, mesh, basis)
         U, T, res, hist, its, Jz = _newton(pb, U, T, U.copy(), st, sys_.label)
         if rnd < st.adapt:
-            new = _redistribute(mesh, U, basis)
+            new = _redistribute(mesh, U, basis, _rates(T, Jz), st.stiff_share)
             U = _on_mesh(new, basis.nodes, lambda s, _m=mesh, _U=U: _evaluate(_m, basis.nodes, _U, s))
             mesh = new
     return _result(sys_, pb, U, T, Jz, (res, hist, its), (k, value, direction), st)
@@ -639,4 +669,203 @@ def _result(sys_, pb: _Problem, U, T, Jz, newton, section, st) -> CollocationOrb
                             iterations=int(its), parameters=pb.p.copy(), points=points, index=k, plane=name,
                             value=value, direction=direction if k is not None else None,
                             crossings=0 if points is None else int(points.shape[0]), sweeps=int(used),
-                            blocks=blocks)
+                            blocks=blocks, settings=st)
+
+
+# ---------------------------------------------------------------------------- continuation
+#: the discretisation a shooting orbit gets when it starts a collocation branch
+BRANCH_SETTINGS = CollocationSettings(intervals=100)
+#: steps between mesh redistributions along a branch (AUTO's IAD)
+ADAPT_EVERY = 5
+
+
+class _BranchProblem:
+    """The collocation equations as a problem of the continuation engine
+    (:mod:`brakelib.dynamics.continuation`): unknowns (node values, T), residual
+    (collocation equations, phase condition against the last point), on the fixed
+    mesh of the starting orbit; R_lambda by central differences of the vector field."""
+
+    # LPC, PD and NS test functions on the nontrivial multipliers, as the shooting problem's
+    tests = _OrbitProblem.tests
+    test_functions = staticmethod(lambda m: _OrbitProblem.test_functions(m))
+
+    def __init__(self, fam, orbit: CollocationOrbit, fd_step: float):
+        self.fam, self.fl = fam, fd_step
+        self.st = orbit.settings
+        self.pb = _Problem(fam.system, orbit.parameters, orbit.mesh, _basis(self.st.degree, self.st.nodes))
+        self.shape = orbit.states.shape
+        self.section = (orbit.index, orbit.value, orbit.direction or 1)
+        self.ref = self.pb.at_gauss(orbit.states)
+
+    def unknowns(self, orbit: CollocationOrbit) -> np.ndarray:
+        return np.concatenate([orbit.states.ravel(), [orbit.period]])
+
+    def evaluate(self, u, lam, need_jac=True):
+        U, T = u[:-1].reshape(self.shape), float(u[-1])
+        self.pb.p = np.ascontiguousarray(self.fam.p_at(lam), dtype=float)
+        R, A, _, Jz = self.pb.system(U, T, *self.ref)
+        uz = self.pb.at_gauss(U)[0]
+        h = self.fl * max(abs(lam), 1.0)
+        Fpm = []
+        for v in (lam + h, lam - h):
+            self.pb.p = np.ascontiguousarray(self.fam.p_at(v), dtype=float)
+            Fpm.append(self.pb.fields(uz, jac=False)[0])
+        p = np.ascontiguousarray(self.fam.p_at(lam), dtype=float)
+        self.pb.p = p
+        Rl = np.concatenate([(-T * (Fpm[0] - Fpm[1]) / (2 * h)).ravel(), [0.0]])
+        return R, A, Rl, (U, T, p, Jz, R)
+
+    def point(self, u, lam, info) -> BranchPoint:
+        U, T, p, Jz, R = info
+        self.pb.p = p
+        o = _result(self.fam.system, self.pb, U, T, Jz, (float(np.max(np.abs(R))), (), 0), self.section, self.st)
+        self.ref = self.pb.at_gauss(U)  # the next points are phased against this one (as AUTO)
+        state = o.points[0] if o.points is not None else U[0, 0]
+        return BranchPoint(value=float(lam), state=state.copy(), period=o.period, amplitude=o.amplitude,
+                           multipliers=o.multipliers, stable=o.stable, orbit=o)
+
+    def rescale(self, bp: BranchPoint, su: np.ndarray) -> np.ndarray:
+        return np.maximum(su, _scale(bp.orbit))
+
+
+def _scale(o: CollocationOrbit) -> np.ndarray:
+    """The unknowns' scale: each coordinate's extent times sqrt(nodes) at every node (the
+    arclength then measures the state by its mean square over the orbit, as AUTO's
+    integral norm, not by its sum over N m nodes), and the period."""
+    nodes = o.states.shape[0] * o.states.shape[1]
+    return np.concatenate([np.tile(_span(o.states) * math.sqrt(nodes), nodes), [o.period]])
+
+
+class _BranchEngine(_Engine):
+    """The engine on sparse matrices: Newton and the tangent with SuperLU on the
+    bordered system [Js; t] (the tangent from [Js; t_prev] t = e, as AUTO and
+    MatCont), where the parent's dense solves and SVD cost O((N m n)^3); and special
+    points of cycles without the shooting return map (no branch switching)."""
+
+    _last = None
+
+    def scaled_jac(self, J, Jl, rs):
+        import scipy.sparse as sp
+
+        return sp.diags(1.0 / rs) @ sp.hstack([J @ sp.diags(self.su), (Jl * self.sl)[:, None]])
+
+    def _bordered(self, Js, c, rhs):
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+
+        return splu(sp.vstack([Js, c[None, :]]).tocsc()).solve(rhs)
+
+    def correct(self, w_pred, t, w_ref=None, sigma=0.0, give_up=False, **_):
+        """Newton on R = 0 and t . (w - w_ref) = sigma, as the parent's (without its
+        chord iterations, which need a residual cheaper than the Jacobian)."""
+        w = w_pred.copy()
+        w_ref = w_pred if w_ref is None else w_ref
+        hist = []
+        for it in range(self.st.max_newton):
+            u, lam = self.unw(w)
+            R, J, Jl, info = self.pb.evaluate(u, lam)
+            rs = self.row_scale(J, Jl)
+            Js = self.scaled_jac(J, Jl, rs)
+            Rs, g = R / rs, t @ (w - w_ref) - sigma
+            res = float(np.max(np.abs(Rs)))
+            if not np.isfinite(res):
+                return None
+            if res < self.st.tol and abs(g) < self.st.tol:
+                return w, Js, info, it
+            hist.append(res)
+            if give_up and len(hist) > 3 and res > 0.1 * hist[-4]:
+                return None
+            try:
+                dw = self._bordered(Js, t, -np.concatenate([Rs, [g]]))
+            except RuntimeError:  # singular
+                return None
+            step = float(np.max(np.abs(dw)))
+            w = w + (dw * (0.2 / step) if step > 0.2 else dw)
+        return None
+
+    def tangent(self, Js, prev=None):
+        c = prev if prev is not None else self._last
+        if c is None:
+            c = np.zeros(Js.shape[1])
+            c[-1] = 1.0
+        e = np.zeros(Js.shape[1])
+        e[-1] = 1.0
+        t = self._bordered(Js, c, e)
+        t /= np.linalg.norm(t)
+        if t @ c < 0:
+            t = -t
+        self._last = t
+        return t
+
+    def classify(self, name, bp, w, Js, acc, index):
+        m, o = bp.multipliers, bp.orbit
+        if name == "NS":
+            k = int(np.argmin(np.abs(np.abs(m) - 1.0)))
+            if abs(m[k].imag) < 1e-8 or abs(abs(m[k]) - 1.0) > 1e-3:
+                return None  # neutral saddle of the map
+        return SpecialPoint(name, bp.value, acc, index, o.period, o.crossings, bp.state.copy(), orbit=o,
+                            tangent=self.tangent(Js))
+
+
+def _continue_branch(base, param, lam_range, orbit, value: float, direction: int,
+                    settings: ContinuationSettings | None, max_points: int | None, stop_test=None) -> Branch:
+    """:func:`brakelib.dynamics.continuation.continue_orbits` with ``method="collocation"``.
+
+    Pseudo-arclength continuation (the engine of ``continue_orbits``) of the
+    collocation equations on the mesh of the starting orbit, each point phased
+    against the previous one (as AUTO); folds of cycles (LPC), period doublings (PD)
+    and Neimark-Sacker points (NS) from the multipliers, located to
+    ``settings.locate_tol``. Every :data:`ADAPT_EVERY` steps the mesh is
+    redistributed (the last orbit solved again on an adapted mesh, the tangent
+    carried over; AUTO's IAD). No re-sectioning (the orbit needs no section), no
+    branch switching and no normal forms (those need shooting's return map). A
+    shooting :class:`~brakelib.dynamics.orbits.PeriodicOrbit` is first converged
+    by collocation with :data:`BRANCH_SETTINGS`; pass a :class:`CollocationOrbit`
+    to choose the discretisation. The arguments are those of ``continue_orbits``;
+    returns a :class:`~brakelib.dynamics.continuation.Branch` whose points'
+    ``orbit`` are :class:`CollocationOrbit`.
+    """
+    if direction not in (-1, 1):
+        raise ValueError(f"direction={direction!r}: must be +1 or -1")
+    st = settings or ContinuationSettings()
+    fam = family(base, param)
+    if not isinstance(orbit, CollocationOrbit):
+        orbit = collocation_orbit(fam.at(value), orbit, plane=orbit.index, value=orbit.value,
+                                  direction=orbit.direction, settings=BRANCH_SETTINGS)
+    lo, hi = min(lam_range), max(lam_range)
+    total = int(max_points or st.max_points)
+    pts, special, t0, stop = [], [], None, "max_points"
+    while len(pts) < total:
+        # a run of ADAPT_EVERY steps on the mesh of its first orbit (AUTO's IAD), then a new mesh
+        pb = _BranchProblem(fam, orbit, st.fd_step)
+        eng = _BranchEngine(pb, _scale(orbit), hi - lo, st, (lo, hi))
+        w0 = eng.wvec(pb.unknowns(orbit), float(value))
+        if t0 is None:
+            t0 = np.zeros(w0.size)
+            t0[-1] = float(direction)
+        n_run = min(ADAPT_EVERY, total - len(pts)) + 1
+        run_stop = None if stop_test is None else (lambda bp, sp: stop_test(bp, special + sp))
+        p_, sp_, stop, _, ts = eng.run(w0, t0, "periodic", 0, max_points=n_run, stop_test=run_stop)
+        pts.extend(p_ if not pts else p_[1:])
+        special.extend(x for x in sp_ if not any(o.type == x.type and abs(o.value - x.value) <= max(
+            10 * st.locate_tol, 2 * o.accuracy) for o in special))
+        if stop != "max_points" or len(pts) >= total:
+            break
+        last = p_[-1]
+        new = collocation_orbit(fam.at(last.value), last.orbit, plane=orbit.index, value=orbit.value,
+                                direction=orbit.direction or 1, settings=replace(orbit.settings, adapt=1))
+        t0 = _remesh_tangent(ts[-1], last.orbit, new)
+        orbit, value = new, last.value
+    return Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=orbit.plane)
+
+
+def _remesh_tangent(t, old: CollocationOrbit, new: CollocationOrbit) -> np.ndarray:
+    """The branch tangent (scaled unknowns of ``old``) on the mesh of ``new``: its state
+    part, a piecewise polynomial in scaled time, evaluated at the new nodes."""
+    v = t[:-1] * _scale(old)
+    dU = v[:-1].reshape(old.states.shape)
+    h = np.diff(new.mesh)
+    s = new.mesh[:-1, None] + new.nodes[None, :-1] * h[:, None]
+    dU_new = _evaluate(old.mesh, old.nodes, dU, s)
+    out = np.concatenate([np.concatenate([dU_new.ravel(), [v[-1]]]) / _scale(new), [t[-1]]])
+    return out / np.linalg.norm(out)

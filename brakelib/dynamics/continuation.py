@@ -764,7 +764,7 @@ def _orbit_engine(fam, orbit, st, lam_range, S=None):
 
 def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
                     settings: ContinuationSettings | None = None, max_points: int | None = None,
-                    stop_test=None, resections: int = 3) -> Branch:
+                    stop_test=None, resections: int = 3, method: str = "shooting") -> Branch:
     """Continue a periodic orbit in one parameter, locating its bifurcations.
 
     Continues ``orbit`` (computed at ``param`` = ``value``) within ``lam_range``,
@@ -801,6 +801,14 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         (point, special points so far) -> bool: stop the branch when True.
     resections : int
         How many times the orbit may be moved to a new section.
+    method : {"shooting", "collocation"}
+        Multiple shooting on the section, or orthogonal collocation
+        (:mod:`brakelib.dynamics.collocation`; ``orbit`` may then be a
+        :class:`~brakelib.dynamics.collocation.CollocationOrbit`, whose mesh the
+        branch keeps, redistributed every ``ADAPT_EVERY`` steps; a shooting orbit is
+        converged with ``BRANCH_SETTINGS`` first): every multiplier resolved, the
+        points' ``orbit`` collocation orbits, no re-sectioning, ``resections``
+        unused, no normal forms.
 
     Returns
     -------
@@ -811,12 +819,18 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
     Raises
     ------
     ValueError
-        An unknown parameter (:func:`family`).
+        An unknown parameter (:func:`family`) or method.
 
     See Also
     --------
     continue_equilibria, hopf_orbit, period_doubling_cascade, analyse
     """
+    if method not in ("shooting", "collocation"):
+        raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
+    if method == "collocation":
+        from brakelib.dynamics.collocation import _continue_branch
+
+        return _continue_branch(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test)
     return _continue_orbits(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test,
                             resections)
 
@@ -1218,7 +1232,7 @@ def _reindex(sp: SpecialPoint, i: int) -> SpecialPoint:
 def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
             max_doublings: int = 6, y0=None, approach_from: float | None = None, approach_steps: int = 4,
             downwards: bool = True, settings: ContinuationSettings | None = None,
-            progress: Callable[[str], None] | None = None) -> ContinuationResult:
+            progress: Callable[[str], None] | None = None, method: str = "shooting") -> ContinuationResult:
     """Equilibria over ``lam_range`` with their Hopf points, then periodic orbits
     started at each Hopf point (``start`` "hopf") or from a simulated orbit at
     ``at`` (``start`` "orbit", from ``y0``, default the system's start state; with
@@ -1227,9 +1241,14 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     it onto the attractor that the sweep follows, e.g. the large cycle),
     continued both ways with their folds and period doublings (a simulated orbit
     downwards only with ``downwards``: its folds below ``at``), and the cascade of
-    period doublings followed by branch switching (at most ``max_doublings``)."""
+    period doublings followed by branch switching (at most ``max_doublings``). With
+    ``method`` "collocation" the cycles are continued by collocation
+    (:func:`continue_orbits`), each start cycle as one branch with its special
+    points, without branch switching (``max_doublings`` is not used)."""
     if start not in ("hopf", "orbit"):
         raise ValueError(f"start={start!r}: must be 'hopf' or 'orbit'")
+    if method not in ("shooting", "collocation"):
+        raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
     st = settings or ContinuationSettings()
     say = progress or (lambda msg: None)
     lo, hi = (float(v) for v in lam_range)
@@ -1272,8 +1291,12 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
         starts.append((o, v, 1))
         if downwards:
             say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
-            add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st))
+            add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st, method=method))
     for o, lam, d in starts:
+        if method == "collocation":
+            say(f"following the cycle from {param} = {lam:.8g} by collocation")
+            add(continue_orbits(base, param, (lo, hi), o, lam, direction=d, settings=st, method=method))
+            continue
         say(f"following the cycle from {param} = {lam:.8g} and its period doublings")
         brs, pds = period_doubling_cascade(base, param, (lo, hi), o, lam, max_doublings=max_doublings,
                                            settings=st, direction=d)
