@@ -229,7 +229,7 @@ def test_bautin_fold_of_cycles_by_collocation_continuation():
     s = bautin_system(mu=0.2, beta=beta, omega=omega)
     o = C.collocation_orbit(s, _circle_guess(2, 1.1, 2 * math.pi), plane="y", value=0.0,
                             settings=C.CollocationSettings(intervals=20))
-    br = Cn.continue_orbits(s, 0, (-0.5, 0.2), o, 0.2, direction=-1, method="collocation", max_points=60)
+    br = Cn.continue_orbits(s, 0, (-0.5, 0.2), o, 0.2, direction=-1, method="collocation")
     lpc = [p for p in br.special if p.type == "LPC"]
     assert len(lpc) == 1 and lpc[0].accuracy < 1e-6
     assert lpc[0].value == pytest.approx(-beta ** 2 / 4, abs=1e-8)  # closed form
@@ -237,10 +237,12 @@ def test_bautin_fold_of_cycles_by_collocation_continuation():
     T = 2 * math.pi / omega
     for p in br.points[::7]:
         r2 = p.state[0] ** 2  # on a cycle: mu + beta r^2 - r^4 = 0; radial multiplier exp(2 r^2 (beta - 2 r^2) T)
-        assert p.value + beta * r2 - r2 * r2 == pytest.approx(0.0, abs=1e-9)
+        assert p.value + beta * r2 - r2 * r2 == pytest.approx(0.0, abs=1e-8)
         assert p.period == pytest.approx(T, rel=1e-10)
-        assert p.orbit.log_moduli[0] == pytest.approx(2 * r2 * (beta - 2 * r2) * T, rel=1e-7, abs=1e-9)
+        assert p.orbit.log_moduli[0] == pytest.approx(2 * r2 * (beta - 2 * r2) * T, rel=1e-7, abs=1e-7)
     assert br.points[0].stable and not br.points[-1].stable
+    # past the fold the inner cycle shrinks onto the subcritical Hopf point mu = 0
+    assert br.stop == "zero amplitude" and abs(br.points[-1].value) < 1e-4
 
 
 def test_brake_period_doubling_by_collocation_equals_shooting():

@@ -69,7 +69,7 @@ from brakelib.dynamics.continuation import Branch, BranchPoint, ContinuationSett
 from brakelib.dynamics.system import System, as_system
 
 __all__ = ["CollocationSettings", "CollocationOrbit", "collocation_orbit", "periodic_schur_multipliers",
-           "BRANCH_SETTINGS", "ADAPT_EVERY"]
+           "BRANCH_SETTINGS", "ADAPT_EVERY", "VANISHED"]
 
 MAX_DEGREE = 7
 #: the largest ratio of moduli within one block of the periodic QR iteration
@@ -677,6 +677,9 @@ def _result(sys_, pb: _Problem, U, T, Jz, newton, section, st) -> CollocationOrb
 BRANCH_SETTINGS = CollocationSettings(intervals=100)
 #: steps between mesh redistributions along a branch (AUTO's IAD)
 ADAPT_EVERY = 5
+#: a branch stops ("zero amplitude") where the cycle's extent falls below this fraction
+#: of its largest on the branch: it has shrunk onto a Hopf point
+VANISHED = 1e-3
 
 
 class _BranchProblem:
@@ -817,7 +820,8 @@ def _continue_branch(base, param, lam_range, orbit, value: float, direction: int
     and Neimark-Sacker points (NS) from the multipliers, located to
     ``settings.locate_tol``. Every :data:`ADAPT_EVERY` steps the mesh is
     redistributed (the last orbit solved again on an adapted mesh, the tangent
-    carried over; AUTO's IAD). No re-sectioning (the orbit needs no section), no
+    carried over; AUTO's IAD); the branch ends ("zero amplitude") where the cycle
+    shrinks onto a Hopf point (:data:`VANISHED`). No re-sectioning (the orbit needs no section), no
     branch switching and no normal forms (those need shooting's return map). A
     shooting :class:`~brakelib.dynamics.orbits.PeriodicOrbit` is first converged
     by collocation with :data:`BRANCH_SETTINGS`; pass a :class:`CollocationOrbit`
@@ -835,6 +839,14 @@ def _continue_branch(base, param, lam_range, orbit, value: float, direction: int
     lo, hi = min(lam_range), max(lam_range)
     total = int(max_points or st.max_points)
     pts, special, t0, stop = [], [], None, "max_points"
+    peak, vanished = [float(np.linalg.norm(orbit.amplitude))], [False]
+
+    def run_stop(bp, sp):  # the user's test, and the cycle shrinking onto its Hopf point
+        a = float(np.linalg.norm(bp.amplitude))
+        peak[0] = max(peak[0], a)
+        vanished[0] = a < VANISHED * peak[0]
+        return vanished[0] or (stop_test is not None and stop_test(bp, special + sp))
+
     while len(pts) < total:
         # a run of ADAPT_EVERY steps on the mesh of its first orbit (AUTO's IAD), then a new mesh
         pb = _BranchProblem(fam, orbit, st.fd_step)
@@ -844,16 +856,21 @@ def _continue_branch(base, param, lam_range, orbit, value: float, direction: int
             t0 = np.zeros(w0.size)
             t0[-1] = float(direction)
         n_run = min(ADAPT_EVERY, total - len(pts)) + 1
-        run_stop = None if stop_test is None else (lambda bp, sp: stop_test(bp, special + sp))
         p_, sp_, stop, _, ts = eng.run(w0, t0, "periodic", 0, max_points=n_run, stop_test=run_stop)
         pts.extend(p_ if not pts else p_[1:])
         special.extend(x for x in sp_ if not any(o.type == x.type and abs(o.value - x.value) <= max(
             10 * st.locate_tol, 2 * o.accuracy) for o in special))
+        if vanished[0]:
+            stop = "zero amplitude"
         if stop != "max_points" or len(pts) >= total:
             break
         last = p_[-1]
-        new = collocation_orbit(fam.at(last.value), last.orbit, plane=orbit.index, value=orbit.value,
-                                direction=orbit.direction or 1, settings=replace(orbit.settings, adapt=1))
+        try:
+            new = collocation_orbit(fam.at(last.value), last.orbit, plane=orbit.index, value=orbit.value,
+                                    direction=orbit.direction or 1, settings=replace(orbit.settings, adapt=1))
+        except RuntimeError:
+            stop = "no convergence"
+            break
         t0 = _remesh_tangent(ts[-1], last.orbit, new)
         orbit, value = new, last.value
     return Branch("periodic", fam.name, pts, special, stop, crossings=orbit.crossings, plane=orbit.plane)
