@@ -46,12 +46,20 @@ cyclic product; Bojanczyk, Golub & Van Dooren 1992, Kressner 2006) factors
 Q_j R_j = Phi_j Q_(j-1) interval by interval, sweep after sweep, with Q_(-1) the last
 sweep's Q_(N-1), so that Q_(-1)^T M Q_(-1) = W R, W = Q_(-1)^T Q_(N-1), R = R_(N-1)
 ... R_0 upper triangular (an exact similarity). Once W is block upper triangular
-(blocks of 1 for real multipliers of distinct moduli, 2 for complex pairs), each
-block's multipliers are the eigenvalues of W_bb times the product of the R_j blocks,
-that product kept as a normalised matrix and the logarithm of its scale: the
-log-moduli of multipliers far below the largest (exp(-1000) and beyond) come out to
+(blocks of 1 for real multipliers of distinct moduli; complex pairs and moduli
+within a factor :data:`SPREAD` share a block), each block's multipliers are the
+eigenvalues of W_bb times the product of the R_j blocks, that product kept as a
+normalised matrix and the logarithm of its scale: the log-moduli of multipliers far
+below the largest (exp(-1000) and beyond) are those of the discretised problem to
 relative round-off, where the eigenvalues of one formed monodromy (shooting) resolve
-nothing below ~1e-8 of the largest.
+nothing below ~1e-8 of the largest. What remains is the discretisation error: for a
+decay rate lambda, ~(h T lambda)^(2m+1) / 2.6e7 per interval in the log (m = 4).
+
+Continuation (:func:`brakelib.dynamics.continuation.continue_orbits` with
+``method="collocation"``): the same equations as a problem of the pseudo-arclength
+engine, on sparse matrices, each point phased against the previous one and the mesh
+redistributed every :data:`ADAPT_EVERY` steps (AUTO's IAD); folds, period doublings
+and Neimark-Sacker points from the multipliers.
 
 Units: the period in the system's time unit; multipliers dimensionless; log-moduli
 natural logarithms; Floquet exponents log|m| / T in 1/time unit.
