@@ -60,6 +60,8 @@ ENTRY_POINTS = [
     "brakelib.dynamics.continuation.two_parameter_curve",
     "brakelib.dynamics.hopf_curve.continue_hopf_curve",
     "brakelib.dynamics.hopf_curve.bialternate",
+    "brakelib.dynamics.cycle_curves.continue_cycle_curve",
+    "brakelib.dynamics.cycle_curves.first_cycle_point",
     "brakelib.dynamics.continuation.feigenbaum_ratios",
     "brakelib.dynamics.zero_one.zero_one_test",
     "brakelib.dynamics.zero_one.dominant_period",

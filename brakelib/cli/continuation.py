@@ -22,7 +22,10 @@ def _curve(args, prm):
     from brakelib.dynamics.hopf_curve import continue_hopf_curve
 
     if args.param2 is None or args.range2 is None:
-        raise UsageError("--curve HB: needs --param2 NAME and --range2 C D (the second parameter and its range)")
+        raise UsageError(f"--curve {args.curve}: needs --param2 NAME and --range2 C D (the second parameter and "
+                         f"its range)")
+    if args.curve != "HB":
+        return _cycle_curve(args, prm)
     a, b = _range("--range", args.range)
     c, d = _range("--range2", args.range2)
 
@@ -54,6 +57,47 @@ def _curve(args, prm):
     emit(args, payload, text)
 
 
+def _cycle_curve(args, prm):
+    """``--curve PD|LPC``: the first such point of the cycles in --range (found as the
+    one-parameter run finds it: --from, --at, --approach-from, --plane) continued in
+    (--param, --param2), with its codimension-two points (brakelib.dynamics.cycle_curves)."""
+    from brakelib.dynamics.cycle_curves import continue_cycle_curve, first_cycle_point
+
+    a, b = _range("--range", args.range)
+    c, d = _range("--range2", args.range2)
+    at = args.at if args.at is not None else a
+
+    def progress(msg):
+        if not args.json:
+            print(msg, file=sys.stderr, flush=True)
+
+    try:
+        progress(f"locating the first {args.curve} point of {args.param} in [{a:g}, {b:g}]")
+        start = first_cycle_point(prm, args.curve, args.param, (a, b), start=args.start, at=at,
+                                  approach_from=args.approach_from, plane=args.plane)
+        curve = continue_cycle_curve(prm, start, args.param, (a, b), args.param2, (c, d), progress=progress)
+    except (ValueError, RuntimeError) as e:
+        raise UsageError(str(e)) from None
+    payload = {"curve": args.curve, "param": args.param, "param2": args.param2, **curve.as_dict(),
+               "params": prm.as_dict()}
+    coef = "c (PD)" if args.curve == "PD" else "a (LPC)"
+
+    def text():
+        lines = [f"{args.curve} curve in ({args.param}, {args.param2}) over [{a:g}, {b:g}] x [{c:g}, {d:g}] "
+                 f"({prm.name}), from {args.param} = {start.value:.9g}: {len(curve.points)} points, ends: "
+                 f"{curve.stop[0]}, {curve.stop[1]}",
+                 f"{args.param2:>12} {args.param:>12} {'period':>10} {coef:>11}"]
+        lines += [f"{p.b:12.6g} {p.a:12.8g} {p.period:10.6g} {p.coefficient:11.4g}" for p in curve.points]
+        if not curve.special:
+            lines.append("codimension-two points: none in the range")
+        for sp in curve.special:
+            lines.append(f"{sp.type} ({sp.name}): {args.param} = {sp.a:.9g}, {args.param2} = {sp.b:.9g} "
+                         f"+- {sp.accuracy:.1e}")
+        return "\n".join(lines)
+
+    emit(args, payload, text)
+
+
 def _continue(args):
     from brakelib.dynamics import continuation as C
 
@@ -64,7 +108,7 @@ def _continue(args):
     if args.curve is not None:
         return _curve(args, prm)
     if args.param2 is not None or args.range2 is not None:
-        raise UsageError("--param2/--range2: only with --curve HB (a curve in two parameters)")
+        raise UsageError("--param2/--range2: only with --curve HB|PD|LPC (a curve in two parameters)")
     a, b = _range("--range", args.range)
     if args.max_doublings < 0 or args.max_doublings > 10:
         raise UsageError(f"--max-doublings={args.max_doublings}: must be in 0..10")
@@ -132,9 +176,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="periodic orbits by multiple shooting on the section (default; with branch switching "
                         "at period doublings) or by orthogonal collocation (brakelib.dynamics.collocation: "
                         "every multiplier resolved, no branch switching)")
-    p.add_argument("--curve", choices=("HB",), default=None,
-                   help="continue the Hopf curve in two parameters (--param, --param2) as a curve, with its "
-                        "Bogdanov-Takens, Bautin, zero-Hopf and double-Hopf points (brakelib.dynamics.hopf_curve)")
+    p.add_argument("--curve", choices=("HB", "PD", "LPC"), default=None,
+                   help="continue a curve in two parameters (--param, --param2) as a curve: HB the Hopf curve, "
+                        "with its Bogdanov-Takens, Bautin, zero-Hopf and double-Hopf points "
+                        "(brakelib.dynamics.hopf_curve); PD or LPC the curve of the first period doubling or fold "
+                        "of the cycles in --range (found as without --curve: --from, --at, --approach-from), PD "
+                        "with its generalised-PD and 1:2 resonance points (brakelib.dynamics.cycle_curves)")
     p.add_argument("--param2", default=None, help="with --curve: the second parameter (e.g. theta_deg or p)")
     p.add_argument("--range2", nargs=2, type=float, default=None, metavar=("C", "D"),
                    help="with --curve: its range, containing its base value")

@@ -504,17 +504,7 @@ class _Engine:
             t_new = self.tangent(Js_new, t)
             u_new, lam_new = self.unw(w_new)
             bp = self.pb.point(u_new, lam_new, info_new)
-            # test functions between the last point and this one
-            ta, tb = self.pb.tests(pts[-1]), self.pb.tests(bp)
-            for name in ta:
-                # a test that is undefined (NaN) at either end is not crossed here
-                if np.isfinite(ta[name]) and np.isfinite(tb[name]) and ta[name] != 0.0 and \
-                        np.sign(ta[name]) != np.sign(tb[name]):
-                    sp = self.locate(name, ws[-1], ts[-1], w_new, kind, index)
-                    dup = sp is not None and any(o.type == sp.type and self.gap(o, sp) <= max(
-                        10 * self.st.locate_tol, 2 * o.accuracy) for o in special)
-                    if sp is not None and not dup:
-                        special.append(sp)
+            self.crossed(pts[-1], bp, ws[-1], ts[-1], w_new, kind, index, special)
             pts.append(bp)
             kap = (t_new - t) / ds if curved else None
             if hasattr(self.pb, "rescale"):
@@ -537,6 +527,20 @@ class _Engine:
                 break
             ds = min(ds * (1.6 if its <= 3 else 1.0), st.ds_max) if its <= 6 else max(ds * 0.7, st.ds_min)
         return pts, special, stop, ws, ts
+
+    def crossed(self, pa, pb, wa, ta, wb, kind, index, special):
+        """Locate each test function whose sign differs between the points pa (at wa,
+        tangent ta) and pb (at wb), and append it to ``special`` unless already there
+        (a test that is undefined, NaN, at either end is not crossed)."""
+        fa, fb = self.pb.tests(pa), self.pb.tests(pb)
+        for name in fa:
+            if np.isfinite(fa[name]) and np.isfinite(fb[name]) and fa[name] != 0.0 and \
+                    np.sign(fa[name]) != np.sign(fb[name]):
+                sp = self.locate(name, wa, ta, wb, kind, index)
+                dup = sp is not None and any(o.type == sp.type and self.gap(o, sp) <= max(
+                    10 * self.st.locate_tol, 2 * o.accuracy) for o in special)
+                if sp is not None and not dup:
+                    special.append(sp)
 
     def gap(self, a, b) -> float:
         """Distance of two points (BranchPoint or SpecialPoint: ``value`` and ``state``),
@@ -1004,8 +1008,9 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
     Follows ``orbit`` (towards increasing ``param`` for ``direction`` +1) to its first
     period doubling, switches onto the doubled orbit, and repeats (each doubled
     branch is followed through its folds, in whichever direction it leaves the
-    point) as far as the Newton iterations converge. Each doubling continues with a
-    third of the previous step (the cascade compresses by ~4.67).
+    point) as far as the Newton iterations converge. Each doubling continues with
+    half the previous step (the cascade compresses by ~4.67 in the parameter, less
+    in the scaled arclength, where the doubled orbit's extent counts too).
 
     Parameters
     ----------
