@@ -257,8 +257,7 @@ class _CycleCurveEngine(_Engine):
 
 
 def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf", at: float | None = None,
-                      approach_from: float | None = None, plane="v_a",
-                      settings: ContinuationSettings | None = None) -> SpecialPoint:
+                      approach_from: float | None = None, plane="v_a") -> SpecialPoint:
     """The first ``kind`` point ("PD" or "LPC") of ``param`` in ``lam_range`` on the
     cycles of ``base``, located by a one-parameter run as
     :func:`~brakelib.dynamics.continuation.two_parameter_curve` finds it
@@ -277,9 +276,9 @@ def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf",
     lam_range : (float, float)
         Its range (A < B), in its unit.
     start, at, approach_from, plane
-        Which cycle is followed (see :func:`~brakelib.dynamics.continuation.analyse`).
-    settings : ContinuationSettings, optional
-        Step control and location tolerances.
+        Which cycle is followed, and on which section (see
+        :func:`~brakelib.dynamics.continuation.analyse`, whose default step control and
+        location tolerances apply).
 
     Returns
     -------
@@ -297,7 +296,7 @@ def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf",
         raise ValueError(f"kind={kind!r}: must be one of {', '.join(CYCLE_CODIM2_TYPES)}")
     lo, hi = _check_range("lam_range", lam_range)
     res = analyse(base, param, (lo, hi), start=start, at=at, approach_from=approach_from, plane=plane,
-                  max_doublings=0, downwards=kind == "LPC", settings=settings)
+                  max_doublings=0, downwards=kind == "LPC")
     sp = [s for s in res.special if s.type == kind]
     if not sp:
         raise RuntimeError(f"first_cycle_point: no {kind} point of {param} in [{lo:g}, {hi:g}] on the cycles "
