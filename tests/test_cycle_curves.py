@@ -275,7 +275,7 @@ def test_bad_input(brake_pd):
     with pytest.raises(ValueError, match="start"):
         continue_cycle_curve(base, hb, "mu_s", (0.05, 1.2), "theta_deg", (17.0, 25.0))
     with pytest.raises(ValueError, match="kind"):
-        first_cycle_point(base, "NS", "mu_s", (0.05, 1.2))
+        first_cycle_point(base, "HB", "mu_s", (0.05, 1.2))
 
 
 def test_cli_pd_curve_json(brake_pd, capsys):
@@ -363,3 +363,79 @@ def test_auto07p_cross_check_of_a_pd_curve(tmp_path):
     o = np.argsort(c.b)
     for mu, th in uz:
         assert CubicSpline(c.b[o], c.a[o])(th) == pytest.approx(mu, abs=1e-6)
+
+
+# ---------------------------------------------------------------------------- the torus suspension
+# The clock with, in R = xi + X / 2, Z = eta + Y / 2, a normal plane turning at the rate omega:
+#     xi' = mu xi - omega eta - r^2 xi,   eta' = omega xi + mu eta - r^2 eta,   r^2 = xi^2 + eta^2:
+# the cycle (cos t, sin t, cos t / 2, sin t / 2) has the multipliers exp(2 pi (mu +- i omega)) and
+# exp(-4 pi): the NS curve is mu = 0, with theta = 2 pi omega, so the 1:4 and 1:3 resonances lie at
+# omega = 1/4 and 1/3, and the invariant circle is born stable (d < 0).
+
+@njit(cache=True)
+def torus_rhs(y, p, out):
+    X, Yc = y[0], y[1]
+    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
+    r2, c2 = xi * xi + eta * eta, X * X + Yc * Yc
+    out[0] = -Yc + X * (1 - c2)
+    out[1] = X + Yc * (1 - c2)
+    out[2] = (p[0] - r2) * xi - p[1] * eta + 0.5 * out[0]
+    out[3] = p[1] * xi + (p[0] - r2) * eta + 0.5 * out[1]
+
+
+@njit(cache=True)
+def torus_jac(y, p, J):
+    K = np.zeros((4, 4))
+    _clock_jacobian(y[0], y[1], K)
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    r2 = xi * xi + eta * eta
+    K[2, 2] = p[0] - r2 - 2 * xi * xi
+    K[2, 3] = -p[1] - 2 * xi * eta
+    K[3, 2] = p[1] - 2 * xi * eta
+    K[3, 3] = p[0] - r2 - 2 * eta * eta
+    _stored_jacobian(K, J)
+
+
+def test_compound_matrix_eigenvalues_are_the_pair_products():
+    from brakelib.dynamics.cycle_curves import compound
+
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 4):
+        A = rng.normal(size=(n, n))
+        ev = np.linalg.eigvals(A)
+        got = np.linalg.eigvals(compound(A))
+        for pr in [ev[i] * ev[j] for i in range(n) for j in range(i + 1, n)]:
+            assert np.min(np.abs(got - pr)) < 1e-10 * max(1.0, abs(pr))
+    with pytest.raises(ValueError, match="square"):
+        compound(np.zeros((2, 3)))
+
+
+def test_ns_curve_of_the_torus_suspension_is_exact():
+    sys_ = System(rhs=torus_rhs, jac=torus_jac, p=np.array([-0.2, 0.3]), y0=np.array([1.0, 0.0, 0.5, 0.0]), dt=1e-2,
+                  time_scale=2 * np.pi, limit=1e6, state_names=("X", "Y", "R", "Z"), label="torus suspension",
+                  rtol=1e-10, atol=1e-12)
+    J, K = np.empty((4, 4)), np.empty((4, 4))
+    y = np.random.default_rng(2).normal(size=4)
+    torus_jac(y, sys_.p, J)
+    for k in range(4):
+        e = np.zeros(4)
+        e[k] = 1e-6
+        fp, fm = np.empty(4), np.empty(4)
+        torus_rhs(y + e, sys_.p, fp)
+        torus_rhs(y - e, sys_.p, fm)
+        K[:, k] = (fp - fm) / 2e-6
+    assert np.allclose(J, K, rtol=1e-7, atol=1e-7)
+    br = C.continue_orbits(sys_, 0, (-0.5, 0.5), _orbit(sys_), -0.2)
+    ns = [s for s in br.special if s.type == "NS"][0]
+    assert abs(ns.value) < 1e-8
+    c = continue_cycle_curve(sys_, ns, 0, (-0.5, 0.5), 1, (0.2, 0.4))
+    assert c.kind == "NS" and c.stop == ("end of range", "end of range")
+    assert np.max(np.abs(c.a)) < 1e-8  # the curve is mu = 0
+    for p in c.points:  # the pair on the unit circle at the angle 2 pi omega
+        k = int(np.argmax(p.multipliers.imag))
+        assert abs(p.multipliers[k] - np.exp(2j * np.pi * p.b)) < 1e-8
+    assert np.all(c.coefficient < 0)  # supercritical
+    sp = {s.type: s for s in c.special}
+    assert sorted(sp) == ["R3", "R4"]
+    assert sp["R4"].b == pytest.approx(0.25, abs=1e-8) and sp["R3"].b == pytest.approx(1 / 3, abs=1e-8)
+    assert sp["R3"].name == "1:3 resonance"

@@ -58,7 +58,7 @@ def _curve(args, prm):
 
 
 def _cycle_curve(args, prm):
-    """``--curve PD|LPC``: the first such point of the cycles in --range (found as the
+    """``--curve PD|LPC|NS``: the first such point of the cycles in --range (found as the
     one-parameter run finds it: --from, --at, --approach-from, --plane) continued in
     (--param, --param2), with its codimension-two points (brakelib.dynamics.cycle_curves)."""
     from brakelib.dynamics.cycle_curves import continue_cycle_curve, first_cycle_point
@@ -80,7 +80,7 @@ def _cycle_curve(args, prm):
         raise UsageError(str(e)) from None
     payload = {"curve": args.curve, "param": args.param, "param2": args.param2, **curve.as_dict(),
                "params": prm.as_dict()}
-    coef = "c (PD)" if args.curve == "PD" else "a (LPC)"
+    coef = {"PD": "c (PD)", "LPC": "a (LPC)", "NS": "d (NS)"}[args.curve]
 
     def text():
         lines = [f"{args.curve} curve in ({args.param}, {args.param2}) over [{a:g}, {b:g}] x [{c:g}, {d:g}] "
@@ -108,7 +108,7 @@ def _continue(args):
     if args.curve is not None:
         return _curve(args, prm)
     if args.param2 is not None or args.range2 is not None:
-        raise UsageError("--param2/--range2: only with --curve HB|PD|LPC (a curve in two parameters)")
+        raise UsageError("--param2/--range2: only with --curve HB|PD|LPC|NS (a curve in two parameters)")
     a, b = _range("--range", args.range)
     if args.max_doublings < 0 or args.max_doublings > 10:
         raise UsageError(f"--max-doublings={args.max_doublings}: must be in 0..10")
@@ -176,12 +176,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="periodic orbits by multiple shooting on the section (default; with branch switching "
                         "at period doublings) or by orthogonal collocation (brakelib.dynamics.collocation: "
                         "every multiplier resolved, no branch switching)")
-    p.add_argument("--curve", choices=("HB", "PD", "LPC"), default=None,
+    p.add_argument("--curve", choices=("HB", "PD", "LPC", "NS"), default=None,
                    help="continue a curve in two parameters (--param, --param2) as a curve: HB the Hopf curve, "
                         "with its Bogdanov-Takens, Bautin, zero-Hopf and double-Hopf points "
-                        "(brakelib.dynamics.hopf_curve); PD or LPC the curve of the first period doubling or fold "
-                        "of the cycles in --range (found as without --curve: --from, --at, --approach-from), PD "
-                        "with its generalised-PD and 1:2 resonance points (brakelib.dynamics.cycle_curves)")
+                        "(brakelib.dynamics.hopf_curve); PD, LPC or NS the curve of the first period doubling, fold "
+                        "or Neimark-Sacker point of the cycles in --range (found as without --curve: --from, --at, "
+                        "--approach-from), PD with its generalised-PD and 1:2 resonance points, NS with its 1:1-1:4 "
+                        "resonances (brakelib.dynamics.cycle_curves)")
     p.add_argument("--param2", default=None, help="with --curve: the second parameter (e.g. theta_deg or p)")
     p.add_argument("--range2", nargs=2, type=float, default=None, metavar=("C", "D"),
                    help="with --curve: its range, containing its base value")

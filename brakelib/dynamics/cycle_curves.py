@@ -1,10 +1,10 @@
-"""Curves of cycle bifurcations in two parameters: period-doubling (PD) and
-fold-of-cycles (LPC) curves of a periodic orbit continued as curves, with their
-codimension-two points.
+"""Curves of cycle bifurcations in two parameters: period-doubling (PD),
+fold-of-cycles (LPC) and Neimark-Sacker (NS) curves of a periodic orbit continued as
+curves, with their codimension-two points.
 
 Method (Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed., sec. 10.3.2;
 Govaerts, *Numerical Methods for Bifurcations of Dynamical Equilibria*, 2000, ch. 9;
-the PD and LPC curves of MatCont). A cycle bifurcation of dx/dt = f(x; a, b) is
+the PD, LPC and NS curves of MatCont). A cycle bifurcation of dx/dt = f(x; a, b) is
 a zero of the system
 
     R(X; a, b) = 0,    g(X; a, b) = 0,
@@ -13,12 +13,14 @@ where R are the multiple-shooting equations of :mod:`brakelib.dynamics.orbits` (
 shooting points X on a Poincare section) and g Govaerts' bordered test function of
 the section map's derivative M (the product of the segments' reduced maps):
 
-    [[M + s I, b], [c^T, 0]] [v; g] = [0; 1],   s = +1 (PD), s = -1 (LPC),
+    [[A, b], [c^T, 0]] [v; g] = [0; 1],   A = M + I (PD), M - I (LPC), M (.) M - I (NS),
 
-g = 0 exactly where M + s I is singular (a multiplier at -1, resp. +1), with b and c
-the left and right singular vectors of M + s I for its smallest singular value,
-renewed at every point of the curve (the bordered matrix stays regular where M + s I
-has a one-dimensional kernel). Unlike det(M + s I) = prod (m_i + s), whose gradient
+g = 0 exactly where A is singular (a multiplier at -1, at +1, or a pair whose product
+is 1: e^(+-i theta) at an NS point; M (.) M is the second compound matrix,
+:func:`compound`, whose eigenvalues are the products m_i m_j), with b and c the left
+and right singular vectors of A for its smallest singular value, renewed at every
+point of the curve (the bordered matrix stays regular where A has a one-dimensional
+kernel). Unlike det(M + I) = prod (m_i + 1), whose gradient
 vanishes where a second multiplier reaches -s, g keeps a simple zero across the 1:2
 resonance of a PD curve, where the double multiplier -1 is a Jordan block, so the
 curve stays regular through it and the point can be located on it. The
@@ -37,9 +39,14 @@ Codimension-two points, located on the curve to ``locate_tol`` in both parameter
 - on an LPC curve, none yet: the cusp of cycles (the fold coefficient a changes
   sign) needs the sign of a fixed along the curve, which the normal form's
   orientation of q (largest component positive) does not give, and the 1:1
-  resonance (a second multiplier at +1) is not validated.
+  resonance (a second multiplier at +1) is not validated;
+- on an NS curve, the strong resonances ``R1``-``R4`` (e^(i k theta) = 1, k = 1..4):
+  kappa = Re(m_i + m_j) / 2 of the critical pair (cos theta) crosses 1, -1, -1/2
+  or 0 (1:3 and 1:4 are tested; 1:1 and 1:2 need kappa to pass beyond +-1, onto a
+  neutral-saddle stretch of the curve); the fold-NS point is not detected.
 
-Neimark-Sacker curves (g from M (.) M - I) are not continued here yet.
+The normal-form coefficient at each point (:class:`CycleCurvePoint`) is c (PD), a
+(LPC) or d (NS, its first Lyapunov coefficient's analogue: d < 0 supercritical).
 
 Units: the parameters in theirs, periods in the system's time unit.
 """
@@ -56,13 +63,14 @@ from brakelib.dynamics.hopf_curve import _HopfCurveProblem, _check_range
 from brakelib.dynamics.orbits import PeriodicOrbit, _Shooting
 from brakelib.dynamics.system import as_system
 
-__all__ = ["CYCLE_CODIM2_TYPES", "CycleCurvePoint", "CycleCodim2Point", "CycleCurve", "first_cycle_point",
-           "continue_cycle_curve"]
+__all__ = ["CYCLE_CODIM2_TYPES", "CycleCurvePoint", "CycleCodim2Point", "CycleCurve", "compound",
+           "first_cycle_point", "continue_cycle_curve"]
 
 #: The codimension-two points detected on each kind of cycle curve (module docstring).
 CYCLE_CODIM2_TYPES = {
     "PD": {"GPD": "generalised period doubling", "R2": "1:2 resonance"},
     "LPC": {},
+    "NS": {"R1": "1:1 resonance", "R2": "1:2 resonance", "R3": "1:3 resonance", "R4": "1:4 resonance"},
 }
 _FD = 1e-5  # central-difference step of g and R in a, b and X, relative to each unknown's scale
 
@@ -72,8 +80,8 @@ class CycleCurvePoint:
     """One point of a :class:`CycleCurve`: the two parameters ``a`` and ``b``, the
     cycle's ``period`` (time unit of the system), its nontrivial Floquet
     ``multipliers`` (sorted by decreasing modulus), the normal-form ``coefficient``
-    of the curve's bifurcation there (PD: c, LPC: a; NaN where it could not be
-    computed) and the ``orbit``."""
+    of the curve's bifurcation there (PD: c, LPC: a, NS: d; NaN where it could not
+    be computed) and the ``orbit``."""
 
     a: float
     b: float
@@ -117,7 +125,7 @@ class CycleCodim2Point:
 
 @dataclass
 class CycleCurve:
-    """A curve of cycle bifurcations (``kind`` "PD" or "LPC") in the plane
+    """A curve of cycle bifurcations (``kind`` "PD", "LPC" or "NS") in the plane
     (``params[0]`` = a, ``params[1]`` = b): its ``points`` in arclength order
     (:class:`CycleCurvePoint`), the codimension-two points on it (``special``,
     :class:`CycleCodim2Point`) and why each end stopped (``stop``); ``a``, ``b``,
@@ -141,6 +149,53 @@ class CycleCurve:
     def as_dict(self) -> dict:
         return {"kind": self.kind, "params": list(self.params), "stop": list(self.stop),
                 "points": [p.as_dict() for p in self.points], "special": [s.as_dict() for s in self.special]}
+
+
+def compound(M) -> np.ndarray:
+    """The second compound matrix M (.) M of a square matrix (its 2 x 2 minors).
+
+    Its eigenvalues are the products m_i m_j (i < j) of pairs of eigenvalues of M
+    (Govaerts 2000, sec. 4.4, the bialternate product 2 M (.) M / 2), so
+    M (.) M - I is singular at a Neimark-Sacker point (m m* = 1) and at a neutral
+    saddle of the map (real m_i m_j = 1).
+
+    Parameters
+    ----------
+    M : array_like, shape (d, d)
+        A real square matrix, d >= 2.
+
+    Returns
+    -------
+    ndarray, shape (d (d - 1) / 2, d (d - 1) / 2)
+        Rows and columns indexed by the pairs (p, q), p < q, in lexicographic order.
+
+    Raises
+    ------
+    ValueError
+        If ``M`` is not square with d >= 2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [float(v) for v in sorted(np.linalg.eigvals(compound(np.diag([1.0, 2.0, 4.0]))).real)]
+    [2.0, 4.0, 8.0]
+    """
+    M = np.asarray(M, dtype=float)
+    if M.ndim != 2 or M.shape[0] != M.shape[1] or M.shape[0] < 2:
+        raise ValueError(f"M: must be a square matrix of size >= 2, got shape {M.shape}")
+    pairs = [(p, q) for p in range(M.shape[0]) for q in range(p + 1, M.shape[0])]
+    return np.array([[M[p, r] * M[q, s] - M[p, s] * M[q, r] for r, s in pairs] for p, q in pairs])
+
+
+def _ns_resonance_tests(m: np.ndarray) -> dict[str, float]:
+    """The strong resonances on an NS curve: with (m_i, m_j) the pair whose product is
+    closest to 1 (e^(+-i theta) on the curve), kappa = Re(m_i + m_j) / 2 (cos theta;
+    beyond 1 in modulus on a neutral-saddle stretch) against cos theta_k of the
+    resonance k: 1:1 (1), 1:2 (-1), 1:3 (-1/2), 1:4 (0)."""
+    pairs = [(i, j) for i in range(m.size) for j in range(i + 1, m.size)]
+    i, j = min(pairs, key=lambda ij: abs(m[ij[0]] * m[ij[1]] - 1.0))
+    kappa = float((m[i] + m[j]).real) / 2
+    return {"R1": kappa - 1.0, "R2": kappa + 1.0, "R3": kappa + 0.5, "R4": kappa}
 
 
 def _resonance_test(m: np.ndarray) -> float:
@@ -167,20 +222,28 @@ class _CycleCurveProblem(_HopfCurveProblem):
         self.atol_ref = orbit.points[0]
         self.nx = self.sh.S * (self.n - 1)
         self.xs = self.sh.scale(orbit.extremes)  # the scales of X (difference steps, arclength)
-        self.s = 1.0 if kind == "PD" else -1.0
         self._coef: dict[tuple[float, float], float] = {}
         self.borders(orbit.return_map)
 
+    def shifted(self, M) -> np.ndarray:
+        """The matrix that is singular on the curve: M + I (PD), M - I (LPC),
+        M (.) M - I (NS, :func:`compound`)."""
+        if self.kind == "NS":
+            C2 = compound(M)
+            return C2 - np.eye(C2.shape[0])
+        return M + (1.0 if self.kind == "PD" else -1.0) * np.eye(M.shape[0])
+
     def borders(self, M):
-        """Renew b and c from the singular vectors of M + s I (module docstring)."""
-        U, _, Vt = np.linalg.svd(M + self.s * np.eye(M.shape[0]))
+        """Renew b and c from the singular vectors of the shifted M (module docstring)."""
+        U, _, Vt = np.linalg.svd(self.shifted(M))
         self.bb, self.cc = U[:, -1].copy(), Vt[-1].copy()
 
     def g(self, M) -> float:
         """The bordered test function of M (module docstring)."""
-        d = M.shape[0]
+        A0 = self.shifted(M)
+        d = A0.shape[0]
         A = np.zeros((d + 1, d + 1))
-        A[:d, :d] = M + self.s * np.eye(d)
+        A[:d, :d] = A0
         A[:d, d] = self.bb
         A[d, :d] = self.cc
         return float(np.linalg.solve(A, np.eye(d + 1)[d])[d])
@@ -218,8 +281,8 @@ class _CycleCurveProblem(_HopfCurveProblem):
                            multipliers=o.multipliers, stable=o.stable, orbit=o)
 
     def coefficient(self, bp: BranchPoint) -> float:
-        """The PD (LPC) normal-form coefficient c (a) at a curve point, NaN where the
-        return map is not smooth enough to give it (cached per point)."""
+        """The normal-form coefficient c (PD), a (LPC) or d (NS) at a curve point, NaN
+        where the return map is not smooth enough to give it (cached per point)."""
         from brakelib.dynamics.normal_forms import orbit_normal_form
 
         key = (float(bp.value), float(bp.state[self.nx]))
@@ -239,6 +302,8 @@ class _CycleCurveProblem(_HopfCurveProblem):
                                bp.orbit)
 
     def tests(self, bp: BranchPoint) -> dict[str, float]:
+        if self.kind == "NS":
+            return _ns_resonance_tests(bp.multipliers)
         if self.kind != "PD":
             return {}
         return {"R2": _resonance_test(bp.multipliers), "GPD": self.coefficient(bp)}
@@ -258,7 +323,7 @@ class _CycleCurveEngine(_Engine):
 
 def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf", at: float | None = None,
                       approach_from: float | None = None, plane="v_a") -> SpecialPoint:
-    """The first ``kind`` point ("PD" or "LPC") of ``param`` in ``lam_range`` on the
+    """The first ``kind`` point ("PD", "LPC" or "NS") of ``param`` in ``lam_range`` on the
     cycles of ``base``, located by a one-parameter run as
     :func:`~brakelib.dynamics.continuation.two_parameter_curve` finds it
     (:func:`~brakelib.dynamics.continuation.analyse` with no doubling followed; a
@@ -269,7 +334,7 @@ def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf",
     ----------
     base : System or Params
         The system at its base parameters.
-    kind : {"PD", "LPC"}
+    kind : {"PD", "LPC", "NS"}
         The type of point.
     param : str or int
         The continued parameter (a name the system defines or an index).
@@ -307,7 +372,7 @@ def first_cycle_point(base, kind: str, param, lam_range, *, start: str = "hopf",
 def continue_cycle_curve(base, start: SpecialPoint, param, lam_range, param2, range2, *,
                          settings: ContinuationSettings | None = None,
                          progress: Callable[[str], None] | None = None) -> CycleCurve:
-    """Continue a located PD or LPC point of a cycle as a curve in (``param``,
+    """Continue a located PD, LPC or NS point of a cycle as a curve in (``param``,
     ``param2``), with its codimension-two points.
 
     The curve is followed both ways from ``start`` by pseudo-arclength continuation
@@ -321,7 +386,7 @@ def continue_cycle_curve(base, start: SpecialPoint, param, lam_range, param2, ra
     base : System or Params
         The system at its base parameters (``param2`` at its base value).
     start : SpecialPoint
-        A located "PD" or "LPC" point with its orbit, at the base value of
+        A located "PD", "LPC" or "NS" point with its orbit, at the base value of
         ``param2`` (:func:`first_cycle_point`, or a point of
         :func:`~brakelib.dynamics.continuation.continue_orbits`).
     param : str or int
@@ -349,7 +414,7 @@ def continue_cycle_curve(base, start: SpecialPoint, param, lam_range, param2, ra
     ValueError
         A range that is not two finite values A < B or misses the start, an
         unknown parameter, the two parameters equal, or a ``start`` that is not a
-        located PD or LPC point with an orbit.
+        located PD, LPC or NS point with an orbit.
     RuntimeError
         The start did not converge.
 
@@ -371,7 +436,7 @@ def continue_cycle_curve(base, start: SpecialPoint, param, lam_range, param2, ra
         raise ValueError(f"param2={param2!r}: must differ from param")
     kind = getattr(start, "type", None)
     if kind not in CYCLE_CODIM2_TYPES or getattr(start, "orbit", None) is None:
-        raise ValueError(f"start: must be a located 'PD' or 'LPC' point with its orbit, got {kind!r}")
+        raise ValueError(f"start: must be a located 'PD', 'LPC' or 'NS' point with its orbit, got {kind!r}")
     if not a_lo <= start.value <= a_hi:
         raise ValueError(f"lam_range={lam_range!r}: must contain the start, {start.value:g}")
     sys_ = as_system(base)
