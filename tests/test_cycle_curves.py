@@ -439,3 +439,20 @@ def test_ns_curve_of_the_torus_suspension_is_exact():
     assert sorted(sp) == ["R3", "R4"]
     assert sp["R4"].b == pytest.approx(0.25, abs=1e-8) and sp["R3"].b == pytest.approx(1 / 3, abs=1e-8)
     assert sp["R3"].name == "1:3 resonance"
+
+
+def test_real_brake_ns_curve_against_one_parameter_runs():
+    """The real brake's (10% damping) Neimark-Sacker curve in (p, mu_s), Figure 11b's
+    torus boundary, against two_parameter_curve's runs in mu_s at 5 and 20 psi (to the
+    curve's cubic interpolation between points)."""
+    from scipy.interpolate import CubicSpline
+
+    from brakelib import real
+
+    rb = real().with_damping(0.1)
+    c = continue_cycle_curve(rb, first_cycle_point(rb, "NS", "mu_s", (0.05, 1.2)), "mu_s", (0.05, 1.2), "p",
+                             (4.0, 21.0))
+    assert c.kind == "NS" and c.stop == ("end of range", "end of range")
+    runs = C.two_parameter_curve(rb, "p", [5.0, 20.0], "mu_s", (0.05, 1.2), "NS")
+    o = np.argsort(c.b)
+    assert np.allclose(CubicSpline(c.b[o], c.a[o])(runs.outer_values), runs.values, atol=2e-6)
