@@ -94,6 +94,9 @@ def _figures():
     hb = SimpleNamespace(outer_values=th, values=0.4 + 0 * th)
     pd = SimpleNamespace(outer_values=th, values=0.7 + 0 * th)
     yield "exact_boundaries", plotting.exact_boundaries(Curve(th), [hb, pd], ["Hopf curve (exact)", "first PD (exact)"])
+    yield "exact_boundaries_continued", plotting.exact_boundaries(
+        Curve(th), [(th, 0.4 + 0 * th), (th, 0.7 + 0.01 * th)], ["Hopf curve (continued)", "PD curve (continued)"],
+        points=[(21.0, 0.91, "GPD: generalised period doubling")])
     x, y = np.linspace(1287.0, 1313.0, 5), np.linspace(0.09, 0.11, 4)
     lam = np.arange(20.0).reshape(4, 5) - 3.0
     yield "lambda1_neighbourhood", plotting.lambda1_neighbourhood(x, y, lam, lam > 10, marks=[(1300.0, 0.1, "here")])
@@ -138,7 +141,7 @@ def test_every_figure_letters_at_least_9_pt_with_one_entry_per_label():
     for name, fig in _figures():
         _check(name, fig)
         names.append(name)
-    assert len(names) == 16
+    assert len(names) == 17
 
 
 @pytest.mark.parametrize("name", ["critical_friction", "continuation_branches", "exact_boundaries", "lyapunov_map",

@@ -824,17 +824,27 @@ def orbits_in_phase_plane(background, orbits, labels, x: str = "y_a", y: str = "
     return fig
 
 
-def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title: str = ""):
+def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title: str = "", points=()):
     """The paper's criteria, eq. (19) (solid) and eq. (21) (dashed), of a
-    :class:`~brakelib.criteria.CriticalCurve` beside exact bifurcation curves from
-    continuation (:class:`~brakelib.dynamics.continuation.TwoParameterCurve`)."""
+    :class:`~brakelib.criteria.CriticalCurve` beside exact bifurcation curves.
+
+    Each of ``boundaries`` is either a one-parameter run at each outer value
+    (:class:`~brakelib.dynamics.continuation.TwoParameterCurve`: markers joined) or a
+    curve continued as a curve, ``(outer, inner)`` arrays in arclength order (a line);
+    ``points`` are ``(outer, inner, name)`` codimension-two points, marked and named.
+    """
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     s, n = curve.arrays()
     ax.plot(curve.values, s, "-", color="k", label="stiffness coupling, eq. (19)")
     if np.any(np.isfinite(n)):
         ax.plot(curve.values, n, "--", color="k", label="negative sliding, eq. (21)")
     for i, (b, lab) in enumerate(zip(boundaries, labels)):
-        ax.plot(b.outer_values, b.values, ["o-", "s-", "D-"][i % 3], color=f"C{i}", ms=4, label=lab)
+        if hasattr(b, "outer_values"):
+            ax.plot(b.outer_values, b.values, ["o-", "s-", "D-"][i % 3], color=f"C{i}", ms=4, label=lab)
+        else:
+            ax.plot(*b, ["-", "-.", ":"][i % 3], color=f"C{i}", label=lab)
+    for x, y, name in points:
+        ax.plot(x, y, "k*", ms=9, label=name)
     ax.set_xlabel(label(xlabel))
     ax.set_ylabel(r"static friction $\mu_s$ (–)")
     ax.set_title(title)

@@ -1234,6 +1234,38 @@ def _reindex(sp: SpecialPoint, i: int) -> SpecialPoint:
     return replace(sp, branch=i)
 
 
+def _simulated_orbit(fam, v: float, plane, y0, approach_from, approach_steps: int, st, say):
+    """The cycle a simulation settles on at parameter ``v`` (swept there from
+    ``approach_from`` in ``approach_steps`` steps, each 100 time scales, where given),
+    converged by shooting on ``plane`` through the equilibrium."""
+    sys_v = fam.whole(v)
+    k, _ = sys_v.plane_index(plane)
+    pv = float(sys_v.equilibrium[k]) if sys_v.equilibrium is not None else None
+    if approach_from is not None:
+        from brakelib.dynamics.poincare import poincare_section
+
+        for a in np.linspace(float(approach_from), v, int(approach_steps) + 1)[:-1]:
+            say(f"  approaching: {fam.name} = {a:.6g}")
+            sys_a = fam.whole(float(a))
+            y0 = poincare_section(sys_a, k, pv, 1, t_transient=100.0 * sys_a.time_scale, n_points=1,
+                                  y0=y0).final_state
+    return orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)
+
+
+def _cascade_proper(cascade: list) -> list:
+    """The longest run of doublings at the end of ``cascade`` that advance in one
+    direction (a subcritical doubling whose doubled branch turns back at a fold
+    precedes it)."""
+    vals = [s.value for s in cascade]
+    i0 = 0
+    if len(vals) >= 2:
+        sgn = np.sign(vals[-1] - vals[-2])
+        i0 = len(vals) - 2
+        while i0 > 0 and np.sign(vals[i0] - vals[i0 - 1]) == sgn:
+            i0 -= 1
+    return cascade[i0:]
+
+
 def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
             max_doublings: int = 6, y0=None, approach_from: float | None = None, approach_steps: int = 4,
             downwards: bool = True, settings: ContinuationSettings | None = None,
@@ -1281,18 +1313,7 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     else:
         v = lo if at is None else float(at)
         say(f"simulating at {param} = {v:.8g}")
-        sys_v = fam.whole(v)
-        k, _ = sys_v.plane_index(plane)
-        pv = float(sys_v.equilibrium[k]) if sys_v.equilibrium is not None else None
-        if approach_from is not None:
-            from brakelib.dynamics.poincare import poincare_section
-
-            for a in np.linspace(float(approach_from), v, int(approach_steps) + 1)[:-1]:
-                say(f"  approaching: {param} = {a:.6g}")
-                sys_a = fam.whole(float(a))
-                y0 = poincare_section(sys_a, k, pv, 1, t_transient=100.0 * sys_a.time_scale, n_points=1,
-                                      y0=y0).final_state
-        o = orbit_from_simulation(sys_v, plane, pv, 1, y0=y0, settings=st.orbit)
+        o = _simulated_orbit(fam, v, plane, y0, approach_from, approach_steps, st, say)
         starts.append((o, v, 1))
         if downwards:
             say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
@@ -1310,15 +1331,6 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
         if len(pds) > len(cascade):
             cascade = pds
         say(f"  {len(pds)} period doubling(s)")
-    # the cascade proper: the longest run of doublings that advance in one direction
-    # (a subcritical doubling whose doubled branch turns back at a fold precedes it)
-    vals = [s.value for s in cascade]
-    i0 = 0
-    if len(vals) >= 2:
-        sgn = np.sign(vals[-1] - vals[-2])
-        i0 = len(vals) - 2
-        while i0 > 0 and np.sign(vals[i0] - vals[i0 - 1]) == sgn:
-            i0 -= 1
-    cascade = cascade[i0:]
+    cascade = _cascade_proper(cascade)
     return ContinuationResult(param=fam.name, branches=branches, special=special,
                               feigenbaum=feigenbaum_ratios([s.value for s in cascade]), cascade=cascade)
