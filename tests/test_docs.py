@@ -62,6 +62,8 @@ ENTRY_POINTS = [
     "brakelib.dynamics.hopf_curve.bialternate",
     "brakelib.dynamics.cycle_curves.continue_cycle_curve",
     "brakelib.dynamics.cycle_curves.first_cycle_point",
+    "brakelib.dynamics.boundaries.cascade_accumulation",
+    "brakelib.dynamics.boundaries.curve_crossings",
     "brakelib.dynamics.continuation.feigenbaum_ratios",
     "brakelib.dynamics.zero_one.zero_one_test",
     "brakelib.dynamics.zero_one.dominant_period",
