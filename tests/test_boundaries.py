@@ -63,3 +63,24 @@ def test_bad_inputs_are_refused_naming_them():
         cascade_accumulation([turning, turning], b)
     with pytest.raises(ValueError, match="n_grid"):
         curve_crossings(_curve(b, b), _curve(b, b), n_grid=3)
+
+
+def test_the_fundamental_models_chaos_boundary_follows_its_cascade():
+    """The large cycle's first two period doublings continued over theta pass through the
+    doublings a one-parameter cascade locates at the base angle, and the accumulation curve
+    there is Feigenbaum's extrapolation of those two points."""
+    import brakelib
+    from brakelib.dynamics.boundaries import chaos_boundary, value_at
+    from brakelib.dynamics.continuation import analyse
+
+    base = brakelib.fundamental()
+    th0 = float(np.degrees(base.theta))
+    cb = chaos_boundary(base, "mu_s", (0.3, 0.95), "theta_deg", (th0 - 1.0, th0 + 1.0), at=0.66, approach_from=0.8,
+                        n_grid=5)
+    ref = analyse(base, "mu_s", (0.3, 0.95), start="orbit", at=0.66, approach_from=0.8, max_doublings=1,
+                  downwards=False).cascade
+    for curve, pd in zip(cb.pd_curves, ref):
+        assert float(value_at(curve, [th0])[0]) == pytest.approx(pd.value, abs=1e-5)
+    mid = cb.accumulation.a[2]
+    assert mid == pytest.approx(ref[1].value + (ref[1].value - ref[0].value) / (D - 1.0), abs=2e-5)
+    assert cb.first is cb.pd_curves[0] and ref[0].value < ref[1].value < mid

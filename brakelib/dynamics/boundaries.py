@@ -29,9 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brakelib.dynamics.continuation import FEIGENBAUM_DELTA
+from brakelib.dynamics.continuation import FEIGENBAUM_DELTA, analyse
+from brakelib.dynamics.cycle_curves import continue_cycle_curve
 
-__all__ = ["Accumulation", "Crossing", "cascade_accumulation", "curve_crossings"]
+__all__ = ["Accumulation", "Crossing", "ChaosBoundary", "value_at", "cascade_accumulation", "curve_crossings",
+           "chaos_boundary"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,29 @@ class Crossing:
     a: float
     point: object
     below_after: bool
+
+
+def value_at(curve, b) -> np.ndarray:
+    """A curve's first parameter at values ``b`` of its second.
+
+    Parameters
+    ----------
+    curve : curve
+        Arrays ``a`` and ``b`` in arclength order, single-valued in b.
+    b : array_like
+        Values of the second parameter.
+
+    Returns
+    -------
+    ndarray
+        a at ``b``, linearly interpolated between the curve's points (NaN outside).
+
+    Raises
+    ------
+    ValueError
+        The curve turns back in b.
+    """
+    return _on(curve, np.asarray(b, dtype=float))
 
 
 def _on(curve, b: np.ndarray) -> np.ndarray:
@@ -163,3 +188,73 @@ def curve_crossings(curve, other, n_grid: int = 2000) -> list:
         near = pts[int(np.argmin(np.abs(np.asarray(curve.b) - b_x)))] if pts else None
         out.append(Crossing(float(b_x), a_x, near, bool(d[i + 1] < 0)))
     return out
+
+
+@dataclass(frozen=True)
+class ChaosBoundary:
+    """The route into chaos of one cycle in a parameter plane (:func:`chaos_boundary`):
+    its first and second period-doubling curves (``pd_curves``, continued as curves)
+    and the curve where its cascade accumulates (``accumulation``)."""
+
+    pd_curves: tuple
+    accumulation: Accumulation
+
+    @property
+    def first(self):
+        """The first period-doubling curve: where the route to chaos starts."""
+        return self.pd_curves[0]
+
+
+def chaos_boundary(base, param, lam_range, param2, range2, *, at: float, approach_from: float | None = None,
+                   plane="v_a", n_grid: int = 81) -> ChaosBoundary:
+    """The exact boundaries of a period-doubling route to chaos in two parameters.
+
+    The cycle a simulation settles on at ``param`` = ``at`` (swept there from
+    ``approach_from``) is followed in ``param`` through its first period doubling and
+    its doubled orbit's (:func:`brakelib.dynamics.continuation.analyse`); both points
+    are continued as curves in (``param``, ``param2``)
+    (:func:`brakelib.dynamics.cycle_curves.continue_cycle_curve`), and the accumulation
+    curve is Feigenbaum's extrapolation of the two (:func:`cascade_accumulation`).
+
+    Parameters
+    ----------
+    base : System or Params
+        The system at its base parameters.
+    param, param2 : str or int
+        The continued parameter (e.g. "mu_s") and the second one (e.g. "theta_deg").
+    lam_range, range2 : (float, float)
+        Their ranges, in their units (``range2`` containing the base value).
+    at : float
+        Where the cycle is converged from a simulation.
+    approach_from : float, optional
+        Where the simulation starts its sweep to ``at`` (the attractor a brute-force
+        sweep follows).
+    plane : str or int, optional
+        The section coordinate of the cycles.
+    n_grid : int, optional
+        Points of the accumulation curve over ``range2``.
+
+    Returns
+    -------
+    ChaosBoundary
+        The two period-doubling curves and the accumulation curve.
+
+    Raises
+    ------
+    RuntimeError
+        Fewer than two period doublings of the cycle in ``lam_range``.
+    ValueError
+        Bad ranges or parameters (as :func:`~brakelib.dynamics.cycle_curves.continue_cycle_curve`).
+
+    See Also
+    --------
+    brakelib.dynamics.continuation.period_doubling_cascade : the cascade in one parameter.
+    """
+    res = analyse(base, param, lam_range, start="orbit", at=at, approach_from=approach_from, plane=plane,
+                  max_doublings=1, downwards=False)
+    if len(res.cascade) < 2:
+        raise RuntimeError(f"chaos_boundary: {len(res.cascade)} period doubling(s) of the cycle at {param} = {at:g} "
+                           f"in {tuple(lam_range)}; two are needed (a wider range, or another cycle)")
+    curves = tuple(continue_cycle_curve(base, s, param, lam_range, param2, range2) for s in res.cascade[:2])
+    grid = np.linspace(min(range2), max(range2), int(n_grid))
+    return ChaosBoundary(pd_curves=curves, accumulation=cascade_accumulation(curves, grid))
