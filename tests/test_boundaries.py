@@ -75,12 +75,11 @@ def test_the_fundamental_models_chaos_boundary_follows_its_cascade():
 
     base = brakelib.fundamental()
     th0 = float(np.degrees(base.theta))
-    cb = chaos_boundary(base, "mu_s", (0.3, 0.95), "theta_deg", (th0 - 1.0, th0 + 1.0), at=0.66, approach_from=0.8,
-                        n_grid=5)
+    cb = chaos_boundary(base, "mu_s", (0.3, 0.95), "theta_deg", (th0 - 1.0, th0 + 1.0), at=0.66, approach_from=0.8)
     ref = analyse(base, "mu_s", (0.3, 0.95), start="orbit", at=0.66, approach_from=0.8, max_doublings=1,
                   downwards=False).cascade
     for curve, pd in zip(cb.pd_curves, ref):
         assert float(value_at(curve, [th0])[0]) == pytest.approx(pd.value, abs=1e-5)
-    mid = cb.accumulation.a[2]
+    mid = float(value_at(cb.accumulation, [th0])[0])
     assert mid == pytest.approx(ref[1].value + (ref[1].value - ref[0].value) / (D - 1.0), abs=2e-5)
     assert cb.first is cb.pd_curves[0] and ref[0].value < ref[1].value < mid

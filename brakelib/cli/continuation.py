@@ -47,14 +47,17 @@ def _curve(args, prm):
         for p in curve.points:
             f = p.omega / (2 * math.pi)  # nan on a neutral-saddle stretch
             lines.append(f"{p.b:12.6g} {p.a:12.6g} {f:10.5g} {p.l1:11.4g}")
-        if not curve.special:
-            lines.append("codimension-two points: none in the range")
-        for sp in curve.special:
-            lines.append(f"{sp.type} ({sp.name}): {args.param} = {sp.a:.9g}, {args.param2} = {sp.b:.9g} "
-                         f"+- {sp.accuracy:.1e}")
-        return "\n".join(lines)
+        return "\n".join(lines + _codim2_lines(curve, args))
 
     emit(args, payload, text)
+
+
+def _codim2_lines(curve, args) -> list[str]:
+    """The text lines of a curve's codimension-two points (Hopf or cycle curve)."""
+    if not curve.special:
+        return ["codimension-two points: none in the range"]
+    return [f"{sp.type} ({sp.name}): {args.param} = {sp.a:.9g}, {args.param2} = {sp.b:.9g} +- {sp.accuracy:.1e}"
+            for sp in curve.special]
 
 
 def _cycle_curve(args, prm):
@@ -88,12 +91,7 @@ def _cycle_curve(args, prm):
                  f"{curve.stop[0]}, {curve.stop[1]}",
                  f"{args.param2:>12} {args.param:>12} {'period':>10} {coef:>11}"]
         lines += [f"{p.b:12.6g} {p.a:12.8g} {p.period:10.6g} {p.coefficient:11.4g}" for p in curve.points]
-        if not curve.special:
-            lines.append("codimension-two points: none in the range")
-        for sp in curve.special:
-            lines.append(f"{sp.type} ({sp.name}): {args.param} = {sp.a:.9g}, {args.param2} = {sp.b:.9g} "
-                         f"+- {sp.accuracy:.1e}")
-        return "\n".join(lines)
+        return "\n".join(lines + _codim2_lines(curve, args))
 
     emit(args, payload, text)
 

@@ -205,8 +205,12 @@ class ChaosBoundary:
         return self.pd_curves[0]
 
 
+#: Points of the accumulation curve over the second parameter's range (:func:`chaos_boundary`).
+ACCUMULATION_POINTS = 81
+
+
 def chaos_boundary(base, param, lam_range, param2, range2, *, at: float, approach_from: float | None = None,
-                   plane="v_a", n_grid: int = 81) -> ChaosBoundary:
+                   plane="v_a") -> ChaosBoundary:
     """The exact boundaries of a period-doubling route to chaos in two parameters.
 
     The cycle a simulation settles on at ``param`` = ``at`` (swept there from
@@ -231,13 +235,12 @@ def chaos_boundary(base, param, lam_range, param2, range2, *, at: float, approac
         sweep follows).
     plane : str or int, optional
         The section coordinate of the cycles.
-    n_grid : int, optional
-        Points of the accumulation curve over ``range2``.
 
     Returns
     -------
     ChaosBoundary
-        The two period-doubling curves and the accumulation curve.
+        The two period-doubling curves and the accumulation curve (at
+        :data:`ACCUMULATION_POINTS` values of ``param2`` over ``range2``).
 
     Raises
     ------
@@ -256,5 +259,5 @@ def chaos_boundary(base, param, lam_range, param2, range2, *, at: float, approac
         raise RuntimeError(f"chaos_boundary: {len(res.cascade)} period doubling(s) of the cycle at {param} = {at:g} "
                            f"in {tuple(lam_range)}; two are needed (a wider range, or another cycle)")
     curves = tuple(continue_cycle_curve(base, s, param, lam_range, param2, range2) for s in res.cascade[:2])
-    grid = np.linspace(min(range2), max(range2), int(n_grid))
+    grid = np.linspace(min(range2), max(range2), ACCUMULATION_POINTS)
     return ChaosBoundary(pd_curves=curves, accumulation=cascade_accumulation(curves, grid))

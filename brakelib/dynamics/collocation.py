@@ -767,32 +767,17 @@ class _BranchEngine(_Engine):
         return splu(sp.vstack([Js, c[None, :]]).tocsc()).solve(rhs)
 
     def correct(self, w_pred, t, w_ref=None, sigma=0.0, give_up=False, **_):
-        """Newton on R = 0 and t . (w - w_ref) = sigma, as the parent's (without its
-        chord iterations, which need a residual cheaper than the Jacobian)."""
-        w = w_pred.copy()
-        w_ref = w_pred if w_ref is None else w_ref
-        hist = []
-        for it in range(self.st.max_newton):
-            u, lam = self.unw(w)
-            R, J, Jl, info = self.pb.evaluate(u, lam)
-            rs = self.row_scale(J, Jl)
-            Js = self.scaled_jac(J, Jl, rs)
-            Rs, g = R / rs, t @ (w - w_ref) - sigma
-            res = float(np.max(np.abs(Rs)))
-            if not np.isfinite(res):
-                return None
-            if res < self.st.tol and abs(g) < self.st.tol:
-                return w, Js, info, it
-            hist.append(res)
-            if give_up and len(hist) > 3 and res > 0.1 * hist[-4]:
-                return None
-            try:
-                dw = self._bordered(Js, t, -np.concatenate([Rs, [g]]))
-            except RuntimeError:  # singular
-                return None
-            step = float(np.max(np.abs(dw)))
-            w = w + (dw * (0.2 / step) if step > 0.2 else dw)
-        return None
+        """Newton on R = 0 and t . (w - w_ref) = sigma, as the parent's, without its
+        chord iterations (they need a residual cheaper than the Jacobian)."""
+        return super().correct(w_pred, t, w_ref, sigma, chord=None, give_up=give_up)
+
+    def newton_step(self, Js, t, rhs):
+        """The Newton correction by SuperLU on the sparse bordered system, or None
+        where it is singular."""
+        try:
+            return self._bordered(Js, t, rhs)
+        except RuntimeError:
+            return None
 
     def tangent(self, Js, prev=None):
         c = prev if prev is not None else self._last

@@ -421,16 +421,22 @@ class _Engine:
             hist.append(res)
             if give_up and len(hist) > 3 and res > 0.1 * hist[-4]:
                 return None
-            Aug = np.vstack([Js, t])
-            try:
-                dw = np.linalg.solve(Aug, -np.concatenate([Rs, [g]]))
-            except np.linalg.LinAlgError:
+            dw = self.newton_step(Js, t, -np.concatenate([Rs, [g]]))
+            if dw is None:
                 return None
             step = float(np.max(np.abs(dw)))
             if step > 0.2:
                 dw *= 0.2 / step
             w = w + dw
         return None
+
+    def newton_step(self, Js, t, rhs):
+        """The Newton correction dw of the bordered system [Js; t] dw = rhs (dense), or
+        None where it is singular."""
+        try:
+            return np.linalg.solve(np.vstack([Js, t]), rhs)
+        except np.linalg.LinAlgError:
+            return None
 
     def chord(self, w, t, w_ref, sigma, Js):
         """Quasi-Newton iterations on the residual alone, for problems that provide
