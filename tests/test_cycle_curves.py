@@ -271,6 +271,8 @@ def test_bad_input(brake_pd):
         continue_cycle_curve(base, start, "mu_s", (0.8, 1.2), "theta_deg", (17.0, 25.0))
     with pytest.raises(ValueError, match="param2"):
         continue_cycle_curve(base, start, "mu_s", (0.05, 1.2), "mu_s", (0.05, 1.2))
+    with pytest.raises(RuntimeError, match="range2"):  # scales beyond floating point: a clear error, as for HB
+        continue_cycle_curve(base, start, "mu_s", (0.05, 1.2), "theta_deg", (0.0, 1e308))
     hb = C.SpecialPoint("HB", 0.32, 0.0, 0, 1.5)
     with pytest.raises(ValueError, match="start"):
         continue_cycle_curve(base, hb, "mu_s", (0.05, 1.2), "theta_deg", (17.0, 25.0))

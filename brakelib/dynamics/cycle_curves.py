@@ -59,7 +59,7 @@ from typing import Callable
 import numpy as np
 
 from brakelib.dynamics.continuation import BranchPoint, ContinuationSettings, SpecialPoint, _Engine, analyse
-from brakelib.dynamics.hopf_curve import _HopfCurveProblem, _check_range
+from brakelib.dynamics.hopf_curve import _both_ways, _check_range, _distinct, _HopfCurveProblem
 from brakelib.dynamics.orbits import PeriodicOrbit, _Shooting
 from brakelib.dynamics.system import as_system
 
@@ -450,26 +450,14 @@ def continue_cycle_curve(base, start: SpecialPoint, param, lam_range, param2, ra
     t0 = eng.tangent(eng.scaled_jac(J, Ja, eng.row_scale(J, Ja)))
     w0 = eng.wvec(u0, float(start.value))
 
-    def outside(bp, special):
-        return not b_lo <= float(bp.state[pb.nx]) <= b_hi
+    points, specials, stops = _both_ways(eng, w0, t0, pb, pb.nx, kind, (float(start.value), b0),
+                                         (a_lo, a_hi, b_lo, b_hi), progress, "continue_cycle_curve")
 
-    halves, stops, specials = [], [], []
-    for sign in (1.0, -1.0):
-        if progress:
-            progress(f"{kind} curve in ({pb.a_name}, {pb.b_name}) from ({start.value:.6g}, {b0:.6g}), "
-                     f"direction {sign:+.0f}")
-        pts, special, stop, _, _ = eng.run(w0, sign * t0, f"{kind} curve", 0, stop_test=outside)
-        halves.append([pb.curve_point(bp) for bp in pts])
-        stops.append("end of range" if stop == "stop test" else stop)
-        specials.extend(special)
-    found: list[CycleCodim2Point] = []
-    for sp in specials:
-        b = float(sp.state[pb.nx])
-        if any(f.type == sp.type and max(abs(f.a - sp.value), abs(f.b - b)) <= max(10 * st.locate_tol,
-                                                                                   2 * f.accuracy) for f in found):
-            continue  # the same point, found from both directions
+    def codim2(sp):
         cp = pb.curve_point(BranchPoint(sp.value, sp.state, sp.period, sp.orbit.amplitude, sp.orbit.multipliers,
                                         sp.orbit.stable, sp.orbit))
-        found.append(CycleCodim2Point(sp.type, kind, cp.a, cp.b, float(sp.accuracy), cp.period, cp.multipliers,
-                                      cp.coefficient))
-    return CycleCurve(kind, (pb.a_name, pb.b_name), halves[1][::-1] + halves[0][1:], found, (stops[1], stops[0]))
+        return CycleCodim2Point(sp.type, kind, cp.a, cp.b, float(sp.accuracy), cp.period, cp.multipliers,
+                                cp.coefficient)
+
+    found = _distinct(specials, pb.nx, st.locate_tol, codim2)
+    return CycleCurve(kind, (pb.a_name, pb.b_name), points, found, stops)

@@ -353,6 +353,49 @@ def _check_range(name, r) -> tuple[float, float]:
     return lo, hi
 
 
+def _both_ways(eng, w0, t0, pb, b_index: int, name: str, start, box, progress, caller: str):
+    """Follow a curve in two parameters from ``w0`` along ``t0`` and ``-t0`` until it
+    leaves ``box`` = (a_lo, a_hi, b_lo, b_hi) (b is entry ``b_index`` of the state):
+    the curve's points (``pb.curve_point``) in arclength order, the special points found
+    (both directions, unlocated duplicates included) and why each end stopped
+    (backward, forward). Linear algebra that fails (scales out of floating-point range,
+    e.g. an absurd range) is a RuntimeError naming the ranges and the start."""
+    a_lo, a_hi, b_lo, b_hi = box
+
+    def outside(bp, special):
+        return not b_lo <= float(bp.state[b_index]) <= b_hi
+
+    halves, stops, specials = [], [], []
+    for sign in (1.0, -1.0):
+        if progress:
+            progress(f"{name} curve in ({pb.a_name}, {pb.b_name}) from ({start[0]:.6g}, {start[1]:.6g}), "
+                     f"direction {sign:+.0f}")
+        try:
+            pts, special, stop, _, _ = eng.run(w0, sign * t0, f"{name.lower()} curve", 0, stop_test=outside)
+        except np.linalg.LinAlgError as e:
+            raise RuntimeError(f"{caller}: the continuation's linear algebra failed ({e}) from "
+                               f"({start[0]:g}, {start[1]:g}) with lam_range=({a_lo:g}, {a_hi:g}), range2=({b_lo:g}, "
+                               f"{b_hi:g}); give ranges of the size of the curve") from None
+        halves.append([pb.curve_point(bp) for bp in pts])
+        stops.append("end of range" if stop == "stop test" else stop)
+        specials.extend(special)
+    return halves[1][::-1] + halves[0][1:], specials, (stops[1], stops[0])
+
+
+def _distinct(specials, b_index: int, locate_tol: float, build) -> list:
+    """``build(sp)`` for each special point of ``specials`` that is not the same point as
+    one already kept (the same type within 10 ``locate_tol`` or twice its accuracy in
+    both parameters: found from both directions)."""
+    found = []
+    for sp in specials:
+        b = float(sp.state[b_index])
+        if any(f.type == sp.type and max(abs(f.a - sp.value), abs(f.b - b)) <= max(10 * locate_tol, 2 * f.accuracy)
+               for f in found):
+            continue
+        found.append(build(sp))
+    return found
+
+
 def continue_hopf_curve(base, param, lam_range, param2, range2, *, start: SpecialPoint | None = None,
                         settings: ContinuationSettings | None = None,
                         progress: Callable[[str], None] | None = None) -> HopfCurve:
@@ -437,29 +480,12 @@ def continue_hopf_curve(base, param, lam_range, param2, range2, *, start: Specia
     R, J, Ja, _ = pb.evaluate(np.append(x0, b0), a0)
     t0 = eng.tangent(eng.scaled_jac(J, Ja, eng.row_scale(J, Ja)))
 
-    def outside(bp, special):
-        return not b_lo <= float(bp.state[pb.n]) <= b_hi
+    points, specials, stops = _both_ways(eng, w0, t0, pb, pb.n, "Hopf", (a0, b0), (a_lo, a_hi, b_lo, b_hi), progress,
+                                         "continue_hopf_curve")
 
-    halves, stops, specials = [], [], []
-    for sign in (1.0, -1.0):
-        if progress:
-            progress(f"Hopf curve in ({pb.a_name}, {pb.b_name}) from ({a0:.6g}, {b0:.6g}), direction {sign:+.0f}")
-        try:
-            pts, special, stop, _, _ = eng.run(w0, sign * t0, "hopf curve", 0, stop_test=outside)
-        except np.linalg.LinAlgError as e:  # scales out of floating-point range (e.g. an absurd range2)
-            raise RuntimeError(f"continue_hopf_curve: the continuation's linear algebra failed ({e}) from "
-                               f"({a0:g}, {b0:g}) with lam_range=({a_lo:g}, {a_hi:g}), range2=({b_lo:g}, "
-                               f"{b_hi:g}); give ranges of the size of the curve") from None
-        halves.append([pb.curve_point(bp) for bp in pts])
-        stops.append("end of range" if stop == "stop test" else stop)
-        specials.extend(special)
-    points = halves[1][::-1] + halves[0][1:]
-    found: list[Codim2Point] = []
-    for sp in specials:
-        b = float(sp.state[pb.n])
-        if any(f.type == sp.type and max(abs(f.a - sp.value), abs(f.b - b)) <= max(10 * st.locate_tol,
-                                                                                   2 * f.accuracy) for f in found):
-            continue
+    def codim2(sp):
         cp = pb.curve_point(pb.at(sp.state, sp.value))
-        found.append(Codim2Point(sp.type, cp.a, cp.b, float(sp.accuracy), cp.state, cp.kappa, cp.l1))
-    return HopfCurve((pb.a_name, pb.b_name), points, found, (stops[1], stops[0]))
+        return Codim2Point(sp.type, cp.a, cp.b, float(sp.accuracy), cp.state, cp.kappa, cp.l1)
+
+    found = _distinct(specials, pb.n, st.locate_tol, codim2)
+    return HopfCurve((pb.a_name, pb.b_name), points, found, stops)
