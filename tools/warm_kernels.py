@@ -37,17 +37,6 @@ def _lyapunov():
     lyapunov.lyapunov_spectrum(brakelib.fundamental(), Periods(2), Periods(4))
 
 
-def _lyapunov_batch():
-    """The parallel batch kernel (lambda_1 of many brakes in one call: the chaos outcome of
-    ``brakelib propensity`` and the propensity chapter); compiling it took 90-100 s, the
-    longest task, so it starts first."""
-    import brakelib
-    from brakelib.dynamics import lyapunov
-    from brakelib.dynamics.system import Periods
-
-    lyapunov.lyapunov_batch([brakelib.fundamental()] * 2, Periods(2), Periods(4))
-
-
 def _poincare():
     """The Poincare kernel (sections, bifurcation diagrams, maps), called as a map point calls it."""
     import brakelib
@@ -86,8 +75,7 @@ def _criteria():
 
 
 # longest compile first, so that --jobs 2 finishes both halves at about the same time
-# (the batch lambda_1 kernel of the propensity study is left to its tests: no chapter uses it)
-TASKS = {"lyapunov batch": _lyapunov_batch, "lyapunov": _lyapunov, "poincare": _poincare, "section flow": _section_flow, "sampled": _sampled,
+TASKS = {"lyapunov": _lyapunov, "poincare": _poincare, "section flow": _section_flow, "sampled": _sampled,
          "criteria": _criteria}
 
 

@@ -6,8 +6,8 @@ state y and m tangent vectors Q, dQ/dt = J(y) Q, with the one integrator core
 on a time interval. The logarithms of the Gram-Schmidt norms (the diagonal of R in
 Q R), summed over time and divided by the elapsed time, converge to the exponents
 lambda_1 >= ... >= lambda_m (m = n: the spectrum; m = 1: lambda_1 alone, the cheap
-indicator of maps and onsets; :func:`lyapunov_batch` runs many parameter points in one
-parallel compiled call).
+indicator of maps and onsets; :func:`lyapunov_batch` runs many parameter points on
+threads).
 
 Integrators. Default: the adaptive Dormand-Prince 5(4) pair, its error norm covering
 the state and the tangent columns in the re-orthonormalised frame, tolerance
@@ -84,16 +84,18 @@ from __future__ import annotations
 
 import math
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
 from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_batch", "lyapunov_spectrum_system",
+           "Diverged",
            "ToleranceScan", "tolerance_scan", "agreement",
            "lyapunov_kernel", "transient_kernel", "chaos_test", "convergence_check", "ConvergenceCheck",
            "restart_measurement",
@@ -163,7 +165,7 @@ ACC_T, ACC_TRACE, ACC_H, ACC_STEPS, ACC_RUN, ACC_R, ACC_HMAX = range(7)
 ACC_SIZE = 7
 
 
-@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+@njit(cache=False, nogil=True)  # rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS; nogil: lyapunov_batch
 def transient_kernel(rhs, jac, n, y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps, ws, J, acc):
     """Advance the state alone (ws[0] = f(y) on entry) from acc[ACC_T] until t_stop,
     the last step landing exactly on ``t_end`` (>= t_stop): chunk ends do not shorten
@@ -305,7 +307,7 @@ def _record_running(running_out, running_t_out, r, n_ren, t, t_total, method, bl
     acc[ACC_RUN] = r_next
 
 
-@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
+@njit(cache=False, nogil=True)  # rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS; nogil: lyapunov_batch
 def lyapunov_kernel(rhs, jac, n, m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren, r_stop, t_stop,
                     n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs,
                     acc):
@@ -535,9 +537,15 @@ def _new_run(y0, n, m, n_blocks, n_running, h) -> _Run:
                 running=np.zeros((n_running, m)), running_t=np.zeros(n_running), logs=np.zeros(m), acc=acc)
 
 
+class Diverged(RuntimeError):
+    """A run whose trajectory diverged (left the system's bound ``limit``): a result of
+    the model at those parameters, not a solver failure (:func:`lyapunov_batch`
+    returns None for such a point)."""
+
+
 def _fail(label, status, run: _Run, phase: str, dt_info: str):
     msg = _int.STATUS_MESSAGES[status]
-    raise RuntimeError(f"lyapunov_spectrum({label}): {'diverged' if status == _int.DIVERGED else 'stopped'} "
+    raise (Diverged if status == _int.DIVERGED else RuntimeError)(f"lyapunov_spectrum({label}): {'diverged' if status == _int.DIVERGED else 'stopped'} "
                        f"during the {phase} after {int(run.acc[ACC_STEPS])} steps (t = {run.acc[ACC_T]:.6g}, "
                        f"{dt_info}): {msg}")
 
@@ -1263,75 +1271,22 @@ def tolerance_scan(system, rtols=(3e-5, 3e-6, 3e-7, 3e-8), t_transient=Periods(2
     return ToleranceScan(rtols=rt, spectra=tuple(spectra), seconds=tuple(secs))
 
 
-@njit(cache=False)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
-def batch_point(rhs, jac, n, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, t_al, tau, t_to, n_ren, n_blocks,
-                max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
-    """Point i of a batch (the body of :func:`lyapunov_batch_kernel`): :func:`transient_kernel`
-    over t_tr[i], then :func:`lyapunov_kernel` over the alignment t_al[i] (discarded by
-    :func:`restart_measurement`) and over t_to[i] in intervals of tau[i], on
-    row i of every array (Z (B, n + n m), P (B, npar), WS (B, WS_ROWS = 11, dim), JJ (B, n, n),
-    BS (B, n_blocks, m), BT (B, n_blocks), RUN (B, R, m), RUNT (B, R), LOGS (B, m),
-    ACC (B, ACC_SIZE), STATUS (B,); atol, hmin, limit (B,) per point). The same
-    arithmetic as the serial calls, so the results are identical."""
-    z = Z[i]
-    y = z[:n]
-    _int.init_workspace(rhs, jac, n, 0, y, P[i], WS[i], JJ[i])
-    st = _int.OK
-    if t_tr[i] > 0.0:
-        st = transient_kernel(rhs, jac, n, y, P[i], method, rtol, atol[i], hmin[i], limit[i], t_tr[i], t_tr[i],
-                              max_steps, WS[i], JJ[i], ACC[i])
-    if st == _int.OK:
-        ACC[i, ACC_T] = 0.0
-        reset_tangent(z, n, m)
-        _int.init_workspace(rhs, jac, n, m, z, P[i], WS[i], JJ[i])
-        if t_al[i] > 0.0:
-            st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol[i], hmin[i], limit[i], tau[i], t_al[i],
-                                 1, 1, t_al[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i], RUNT[i],
-                                 LOGS[i], ACC[i])
-            restart_measurement(BS[i], BT[i], RUN[i], RUNT[i], ACC[i])
-    if st == _int.OK:
-        st = lyapunov_kernel(rhs, jac, n, m, z, P[i], method, rtol, atol[i], hmin[i], limit[i], tau[i], t_to[i],
-                             n_ren[i], n_ren[i], t_to[i], n_blocks, max_steps, WS[i], JJ[i], BS[i], BT[i], RUN[i],
-                             RUNT[i], LOGS[i], ACC[i])
-    STATUS[i] = st
-
-
-@njit(cache=False, parallel=True)  # takes rhs/jac as arguments: see brakelib.integrate._CACHE_SYSTEM_ARGS
-def lyapunov_batch_kernel(rhs, jac, n, m, Z, P, method, rtol, atol, hmin, limit, t_tr, t_al, tau, t_to, n_ren,
-                          n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
-    """One compiled call over a batch of parameter points, parallel over the points
-    (numba ``prange``): :func:`batch_point` for each. A specialised wrapper (e.g.
-    :mod:`brakelib.model.compiled`) must hold its own ``prange`` loop: a ``prange``
-    inside a called function runs serially."""
-    for i in prange(Z.shape[0]):
-        batch_point(rhs, jac, n, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, t_al, tau, t_to, n_ren,
-                    n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
-
-
-def _batch_arrays(syss, y0s, n, m, n_blocks, R, t_to) -> dict:
-    """The per-point kernel arrays of :func:`lyapunov_batch_kernel`, stacked."""
-    runs = [_new_run(np.asarray(s.y0 if y0s is None else y0s[i], dtype=float), n, m, n_blocks, R, s.dt)
-            for i, s in enumerate(syss)]
-    B = len(syss)
-    A = {"Z": np.stack([r.z for r in runs]), "WS": np.stack([r.ws for r in runs]), "JJ": np.stack([r.J for r in runs]),
-         "BS": np.zeros((B, n_blocks, m)), "BT": np.zeros((B, n_blocks)), "RUN": np.zeros((B, R, m)),
-         "RUNT": np.zeros((B, R)), "LOGS": np.zeros((B, m)), "ACC": np.stack([r.acc for r in runs])}
-    A["ACC"][:, ACC_HMAX] = t_to / (2 * n_blocks)
-    return A
-
-
 def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, n_vectors: int = 1,
                    rtol: float | None = None, atol: float | None = None, renorm_every: int = 10,
                    n_blocks: int = 20, n_running: int = 50, t_align=None, y0s=None,
                    raise_on_divergence: bool = False) -> list:
-    """Adaptive lambda_1 or spectra of many parameter points of one model in ONE compiled call.
+    """Adaptive lambda_1 or spectra of many parameter points of one model, in parallel.
 
-    Parallel over the points (numba ``prange``, threads: set ``NUMBA_NUM_THREADS``;
-    a fork-safe threading layer is chosen unless ``NUMBA_THREADING_LAYER`` is set:
-    :func:`brakelib.dynamics.kernels.fork_safe_threads`).
-    Each point gets the same exponents, standard errors and steps as
+    Each point is the single run of :func:`lyapunov_spectrum_system` (the same
+    compiled kernels, which release the GIL), the points shared among
+    ``numba.get_num_threads()`` threads (set ``NUMBA_NUM_THREADS``, or
+    ``numba.set_num_threads`` in the calling thread). So each point gets the same
+    exponents, standard errors and steps as
     ``lyapunov_spectrum(s, t_transient, t_total, n_vectors=n_vectors, rtol=r, ...)``
-    with ``r`` the batch's tolerance (DOPRI5, first trial step the point's ``dt``).
+    with ``r`` the batch's tolerance (DOPRI5, first trial step the point's ``dt``),
+    whichever other points share its batch. Threads over the single run, not one
+    ``prange`` kernel over the batch: the same arithmetic without a kernel of its own,
+    whose compiling took 80-130 s a model (as long as all its other kernels together).
 
     Parameters
     ----------
@@ -1386,67 +1341,46 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
 
     Examples
     --------
-    Two diagonal systems y' = diag(a, -2) y, lambda_1 = a (the parallel kernel's
-    first compilation takes minutes):
+    Two diagonal systems y' = diag(a, -2) y, lambda_1 = a:
 
     >>> import numpy as np
     >>> from brakelib.dynamics import systems
     >>> from brakelib.dynamics.system import System
     >>> grid = [System(rhs=systems.diag_rhs, jac=systems.diag_jac, p=np.array([a, -2.0]), y0=np.ones(2),
     ...                dt=0.01) for a in (-1.0, -0.5)]
-    >>> [np.round(r.exponents, 4) for r in lyapunov_batch(grid, 1.0, 20.0)]  # doctest: +SKIP
+    >>> [np.round(r.exponents, 4) for r in lyapunov_batch(grid, 1.0, 20.0)]
     [array([-1.]), array([-0.5])]
     """
-    from brakelib.dynamics import budget
-
     syss = [as_system(s) for s in systems]
     if not syss:
         return []
     s0 = syss[0]
     if any(s.rhs is not s0.rhs or s.jac is not s0.jac for s in syss):
         raise ValueError("lyapunov_batch: every system must share one rhs/jac (one model, many parameters)")
-    n, B = s0.n, len(syss)
     m = int(n_vectors)
-    if not 1 <= m <= n:
-        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{n}")
-    if int(n_blocks) < 2:
-        raise ValueError(f"n_blocks={n_blocks!r}: must be >= 2")
+    if not 1 <= m <= s0.n:
+        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{s0.n}")
     rt = INDICATOR_RTOL if rtol is None else rtol
-    ats = np.array([s.atol * rt / s.rtol if atol is None else float(atol) for s in syss])
-    for at in ats:
-        _int.check_tolerances(rt, at)
-    t_tr = np.array([s.seconds(t_transient, "t_transient") for s in syss])
-    t_to = np.array([s.seconds(t_total, "t_total") for s in syss])
-    if np.any(t_to <= 0):
-        raise ValueError(f"t_total={t_total!r}: must be > 0")
-    t_al = np.array([_align_time(None if t_align is None else s.seconds(t_align, "t_align"), b)
-                     for s, b in zip(syss, t_to)])
-    tau = np.minimum([renorm_every * s.dt for s in syss], t_to / (2 * int(n_blocks)))
-    n_ren = np.maximum(np.round(t_to / tau).astype(np.int64), int(n_blocks))
-    R = max(1, min(int(n_running), int(n_ren.min())))
-    A = _batch_arrays(syss, y0s, n, m, int(n_blocks), R, t_to)
-    Z, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC = (A[k] for k in ("Z", "WS", "JJ", "BS", "BT", "RUN", "RUNT", "LOGS", "ACC"))
-    STATUS = np.zeros(B, dtype=np.int64)
-    Pm = np.stack([np.ascontiguousarray(s.p, dtype=float) for s in syss])
-    hmin = 1e-14 * np.maximum(t_tr + t_al + t_to, 1e-300)
-    limit = np.array([float(s.limit) for s in syss])
-    kern = _kernels.kernel("lyapunov_batch", lyapunov_batch_kernel, s0.rhs, s0.jac, n)
-    max_steps = max(budget.adaptive_step_bound(a + c + b, s.dt, rt, rtol_ref=INDICATOR_RTOL)
-                    for a, b, c, s in zip(t_tr, t_to, t_al, syss))
-    kern(m, Z, Pm, _int.DOPRI5, float(rt), ats, hmin, limit, t_tr, t_al, tau, t_to, n_ren, int(n_blocks), max_steps,
-         WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
-    out = []
-    for i, s in enumerate(syss):
-        run = _Run(z=Z[i], ws=WS[i], J=JJ[i], block_sums=BS[i], block_times=BT[i], running=RUN[i], running_t=RUNT[i],
-                   logs=LOGS[i], acc=ACC[i])
-        if STATUS[i] != _int.OK:
-            if raise_on_divergence or STATUS[i] != _int.DIVERGED:
-                _fail(s.label, int(STATUS[i]), run, "batch", f"rtol = {rt:.3g}")
-            out.append(None)
-            continue
-        summary = _summarise(run, n, m, int(n_blocks), s.label, f"rtol = {rt:.3g}")
-        out.append(LyapunovSpectrum(**summary, t_transient=float(t_tr[i]), t_total=float(BT[i].sum()), dt=s.dt,
-                                    renorm_every=int(renorm_every), n_blocks=int(n_blocks), steps=int(ACC[i, ACC_STEPS]),
-                                    final_state=Z[i, :n].copy(), method="dopri5", rtol=float(rt), atol=float(ats[i]),
-                                    renorm_interval=float(tau[i]), n_vectors=m, t_align=float(t_al[i])))
-    return out
+    kw = dict(n_vectors=m, rtol=rt, atol=atol, renorm_every=renorm_every, n_blocks=n_blocks, n_running=n_running,
+              t_align=t_align)
+    for s in syss:  # every point's horizons and tolerances refused before any runs
+        _int.check_tolerances(rt, s.atol * rt / s.rtol if atol is None else float(atol))
+        if s.seconds(t_total, "t_total") <= 0:
+            raise ValueError(f"t_total={t_total!r}: must be > 0")
+        s.seconds(t_transient, "t_transient")
+
+    def point(i):
+        try:
+            return lyapunov_spectrum(syss[i], t_transient, t_total, y0=None if y0s is None else y0s[i], **kw)
+        except Diverged:
+            if raise_on_divergence:
+                raise
+            return None
+
+    import numba
+
+    threads = max(1, min(len(syss), numba.get_num_threads()))
+    if threads == 1:
+        return [point(i) for i in range(len(syss))]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return list(pool.map(point, range(len(syss))))

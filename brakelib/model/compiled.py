@@ -8,40 +8,30 @@ identical to the generic kernels'; only start-up differs.
 """
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import njit
 
 from brakelib.dynamics import kernels
 from brakelib.dynamics.integrate import sampled_kernel
-from brakelib.dynamics.lyapunov import batch_point, lyapunov_kernel, transient_kernel
+from brakelib.dynamics.lyapunov import lyapunov_kernel, transient_kernel
 from brakelib.dynamics.orbits import section_flow_kernel
 from brakelib.dynamics.poincare import poincare_kernel
 from brakelib.model import equations as _eq
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def brake_transient_kernel(y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps, ws, J, acc):
     """:func:`brakelib.dynamics.lyapunov.transient_kernel` for eqs. (1)-(5)."""
     return transient_kernel(_eq.rhs, _eq.jac, 4, y, p, method, rtol, atol, hmin, limit, t_stop, t_end, max_steps,
                             ws, J, acc)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def brake_lyapunov_kernel(m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren, r_stop, t_stop, n_blocks,
                           max_steps, ws, J, block_sums_out, block_times_out, running_out, running_t_out, logs, acc):
     """:func:`brakelib.dynamics.lyapunov.lyapunov_kernel` for eqs. (1)-(5)."""
     return lyapunov_kernel(_eq.rhs, _eq.jac, 4, m, z, p, method, rtol, atol, hmin, limit, tau, t_total, n_ren,
                            r_stop, t_stop, n_blocks, max_steps, ws, J, block_sums_out, block_times_out, running_out,
                            running_t_out, logs, acc)
-
-
-@njit(cache=True, parallel=True)
-def brake_lyapunov_batch_kernel(m, Z, P, method, rtol, atol, hmin, limit, t_tr, t_al, tau, t_to, n_ren, n_blocks,
-                                max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS):
-    """:func:`brakelib.dynamics.lyapunov.lyapunov_batch_kernel` for eqs. (1)-(5) (its own
-    ``prange`` loop: a ``prange`` in a called function would run serially)."""
-    for i in prange(Z.shape[0]):
-        batch_point(_eq.rhs, _eq.jac, 4, m, i, Z, P, method, rtol, atol, hmin, limit, t_tr, t_al, tau, t_to, n_ren,
-                    n_blocks, max_steps, WS, JJ, BS, BT, RUN, RUNT, LOGS, ACC, STATUS)
 
 
 @njit(cache=True)
@@ -69,7 +59,6 @@ def brake_sampled_kernel(m, z, p, h, method, rtol, atol, hmin, limit, t_out, Z_o
 
 kernels.register("lyapunov", _eq.rhs, _eq.jac, brake_lyapunov_kernel)
 kernels.register("lyapunov_transient", _eq.rhs, _eq.jac, brake_transient_kernel)
-kernels.register("lyapunov_batch", _eq.rhs, _eq.jac, brake_lyapunov_batch_kernel)
 kernels.register("poincare", _eq.rhs, _eq.jac, brake_poincare_kernel)
 kernels.register("section_flow", _eq.rhs, _eq.jac, brake_section_flow_kernel)
 kernels.register("sampled", _eq.rhs, _eq.jac, brake_sampled_kernel)

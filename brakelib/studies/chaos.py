@@ -1,6 +1,6 @@
 """The chaos outcome of sampled brakes: lambda_1 of each by
 :func:`brakelib.dynamics.lyapunov.lyapunov_batch` (adaptive, one tangent vector, one
-parallel compiled call per chunk of samples), its verdict the engine's own
+parallel batch call per chunk of samples), its verdict the engine's own
 (:func:`~brakelib.dynamics.lyapunov.chaos_test`: lambda_1 > 2 stderr over the record
 and over its second half).
 
@@ -15,10 +15,10 @@ not depend on which other samples share its batch (``lyapunov_batch`` gives each
 the same arithmetic as a serial call), so the resumed store holds the same values, bit
 for bit, as an uninterrupted run's. (The store API is that of the maps; only the loop
 differs: the maps run one point per task through the sweep pool, here a chunk runs as
-one compiled call.)
+one batch call.)
 
-Where the chunks run (``backend``): by default in this process, each chunk one compiled
-call parallel over its samples (numba threads on every core). With ``n_workers`` (a
+Where the chunks run (``backend``): by default in this process, each chunk one batch
+call parallel over its samples (one thread a core: ``numba.get_num_threads()``). With ``n_workers`` (a
 local pool of processes) or ``backend="dask"`` (a Dask cluster: ``client``, a
 ``distributed.Client`` or a scheduler address, or a temporary ``LocalCluster`` of
 ``n_workers`` processes) the chunks are the tasks of :func:`brakelib.dynamics.sweep.sweep`,
@@ -195,7 +195,7 @@ def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL
     """lambda_1 and the chaos verdict of every sample (see the module docstring).
 
     ``samples``: :class:`~brakelib.studies.scatter.Samples`; horizons in s or
-    :class:`~brakelib.dynamics.system.Periods`; ``chunk`` samples per compiled call;
+    :class:`~brakelib.dynamics.system.Periods`; ``chunk`` samples per batch call;
     ``store``/``resume``/``identity`` the resumable store (``identity``: what makes
     the run, recorded and compared on resume); ``on_chunk(done, total, seconds)``
     after each chunk (progress; an exception there stops the run, the store keeps

@@ -200,7 +200,7 @@ def lambda1_sensitivity(scatter, brake: Params, n: int = 64, seed: int = 0, n_re
         Each run's horizons (s, or squeal periods), as the chaos outcome's
         (:mod:`brakelib.studies.chaos`).
     chunk : int
-        Runs per compiled parallel call (:func:`brakelib.dynamics.lyapunov.lyapunov_batch`).
+        Runs per parallel batch call (:func:`brakelib.dynamics.lyapunov.lyapunov_batch`).
 
     Returns
     -------
