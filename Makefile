@@ -181,14 +181,21 @@ bench: $(BENCH_STAMP)
 # ---------------------------------------------------------------- tests
 # Each step runs even if an earlier one failed; the exit code is non-zero if any
 # failed.  pytest's exit code 5 (nothing collected) counts as success.
+# The book build and the browser test (from the committed notebooks, independent of the
+# other steps) run beside the unit tests, their output held in _build/test-browser.log and
+# shown when they end: the browser step keeps about half a core busy (measured: 57 CPU-s in
+# 121 s), so beside the unit tests it costs their time a fraction of its own.
 test: $(STAMP) browser auto07p
-	@t0=$$(date +%s); failed=""; \
+	@t0=$$(date +%s); failed=""; mkdir -p $(BUILD); \
 	$(MAKE) --no-print-directory warm-kernels || echo "warm-kernels: failed: each test compiles its kernels itself"; \
+	( if $(MAKE) --no-print-directory html; then $(MAKE) --no-print-directory test-browser || exit 1; else exit 2; fi ) \
+	  > $(BUILD)/test-browser.log 2>&1 & pid=$$!; \
 	$(MAKE) --no-print-directory test-unit      || failed="$$failed unit"; \
+	wait $$pid && rc=0 || rc=$$?; \
+	echo "=== book build and browser test (ran beside the unit tests):"; cat $(BUILD)/test-browser.log; \
+	if [ $$rc -eq 2 ]; then failed="$$failed book-build(browser-test-not-run)"; \
+	elif [ $$rc -ne 0 ]; then failed="$$failed browser"; fi; \
 	$(MAKE) --no-print-directory test-notebooks || failed="$$failed notebooks"; \
-	if $(MAKE) --no-print-directory html; then \
-	  $(MAKE) --no-print-directory test-browser || failed="$$failed browser"; \
-	else failed="$$failed book-build(browser-test-not-run)"; fi; \
 	echo "make test: finished in $$(( $$(date +%s) - t0 )) s"; \
 	if [ -n "$$failed" ]; then echo "make test: FAILED steps:$$failed"; exit 1; fi; \
 	echo "make test: all steps succeeded"

@@ -86,6 +86,7 @@ def browser(chromium):
 def page(browser, server):
     ctx = browser.new_context(viewport={"width": 1280, "height": 900})
     pg = ctx.new_page()
+    pg.set_default_timeout(120_000)  # `make test` runs this beside the unit tests: pages load slower
     pg.blocked = []      # requests that tried to leave the machine
     pg.failed = []       # local requests that 404'd or failed
     host = urlparse(server).netloc
@@ -546,7 +547,7 @@ def test_interactive_figures_work_from_files_offline(page, rel):
     t = page.evaluate(_HOVER_TARGET_JS)
     page.mouse.move(t["left"] + 5, t["top"] + 5)
     page.mouse.move(t["px"], t["py"], steps=8)
-    page.wait_for_function(f"() => ({_TOOLTIPS_JS})().some(s => s.trim().length > 0)", timeout=10000)
+    page.wait_for_function(f"() => ({_TOOLTIPS_JS})().some(s => s.trim().length > 0)", timeout=30000)
     shown = " ".join(page.evaluate(_TOOLTIPS_JS))
     assert f"{t['x']:.5f}" in shown, (rel, t, shown[:300])
     assert not page.failed, f"{rel}: failed requests / JS errors: {page.failed}"

@@ -65,6 +65,7 @@ def browser(server, chromium):
 def _open(browser, url):
     ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
     pg = ctx.new_page()
+    pg.set_default_timeout(120_000)  # `make test` runs this beside the unit tests: pages load slower
     pg.blocked, pg.errors = [], []
     host = urlparse(url).netloc
 
