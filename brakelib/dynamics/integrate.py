@@ -63,6 +63,7 @@ OK = 0
 DIVERGED = 1
 STEP_UNDERFLOW = 2
 STEP_LIMIT = 3
+NO_CROSSING = 4  # a section driver reached its time bound before the crossing it counts to
 STATUS_MESSAGES = {
     STEP_LIMIT: "step count bound reached (brakelib.dynamics.budget.adaptive_step_bound, or max_steps): the "
     "motion needs far more steps than a resolved bounded one; it is growing without bound, or the tolerance is "
@@ -71,6 +72,7 @@ STATUS_MESSAGES = {
     "reduce the step dt (the stick zone is stiff) or check the parameters",
     STEP_UNDERFLOW: "adaptive step size fell below the minimum; the problem is too stiff for "
     "the requested tolerance",
+    NO_CROSSING: "the section was not crossed often enough within the time bound (the orbit does not return to it)",
 }
 
 WS_ROWS = 11  # ws[10, 0]: the previous accepted error norm (PI step control)

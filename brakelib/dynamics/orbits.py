@@ -64,7 +64,8 @@ def section_flow_kernel(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit
     of z[k] = value in ``direction`` (+1 upwards, -1 downwards; a start on the plane
     does not count) and overwrite z with the full state (tangents included) at that
     crossing. ``ext`` (2, n) receives the minimum and maximum of y over the step
-    end points. Returns (status, t_cross, steps, h_next)."""
+    end points. Returns (status, t_cross, steps, h_next); status
+    :data:`~brakelib.dynamics.integrate.NO_CROSSING` where t_max came first."""
     _int.init_workspace(rhs, jac, n, m, z, p, ws, J)
     dim = z.shape[0]
     for i in range(n):
@@ -112,7 +113,7 @@ def section_flow_kernel(rhs, jac, n, m, z, p, h, method, rtol, atol, hmin, limit
         t = t + h_taken
         if method != _int.RK4:
             h = h_next
-    return -1, t, steps, h
+    return _int.NO_CROSSING, t, steps, h
 
 
 @dataclass(frozen=True)
@@ -206,7 +207,7 @@ def section_flow(system, y0, index: int, value: float, direction: int = 1, cross
     kern = _kernels.kernel("section_flow", section_flow_kernel, sys_.rhs, sys_.jac, n)
     status, t, steps, _ = kern(m, z, pa, float(h), code, st.rtol, atol, hmin, float(sys_.limit), float(t_max),
                                int(index), float(value), int(direction), int(crossings), ws, J, ext)
-    if status == -1:
+    if status == _int.NO_CROSSING:
         raise RuntimeError(f"section_flow({sys_.label}): no crossing {crossings} of plane {index} = {value:g} "
                            f"within t = {t_max:.4g} (the orbit does not return to the section)")
     if status != _int.OK:
