@@ -109,7 +109,7 @@ def _criteria_html(page: _Page, a: BrakeAnalysis, name: str) -> None:
     page.add("<h2>1. Closed-form criteria (eqs. 8-21)</h2>" + page.table([
         ("critical sliding ratio zeta_c (eq. 10)", _fmt(v["zeta_c"])),
         ("stick slope k_mu1, sliding slope k_mu2 (eq. 22)", f"{_fmt(v['k_mu1'])}, {_fmt(v['k_mu2'])}"),
-        ("squeal frequency at mu_s (Hz)", _fmt(v["squeal_frequency_hz"])),
+        ("squeal frequency at mu_s (Hz, linear, eq. 13)", _fmt(v["squeal_frequency_hz"])),
         ("growth rate at mu_s, structural damping (1/s)", _fmt(v["growth_rate_1_s"])),
         ("mu_crit, stiffness coupling (eq. 19)", _fmt(s19.value) + (f" ({s19.reason})" if s19.reason else "")),
         ("mu_crit, negative sliding (eq. 21)", _fmt(s21.value) + (f" ({s21.reason})" if s21.reason else "")),

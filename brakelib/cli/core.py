@@ -30,13 +30,13 @@ def verdict(mu_s: float, out: dict) -> tuple[str, float | None, str | None]:
     """The criteria's verdict on chaotic squeal at ``mu_s``: (sentence, the lowest
     existing mu_crit, the equation giving it). Both criteria are necessary
     conditions (eqs. 18-21): chaos is possible once mu_s exceeds either."""
-    found = [(out[k], eq) for k, eq in (("mu_crit_stiffness", "eq. 19, stiffness coupling"),
-                                         ("mu_crit_negative_sliding", "eq. 21, negative sliding"))
-             if isinstance(out.get(k), float) and math.isfinite(out[k])]
-    if not found:
+    from brakelib.model.criteria import MECHANISMS, lowest_mu_crit
+
+    value, eq = lowest_mu_crit(out.get("mu_crit_stiffness"), out.get("mu_crit_negative_sliding"))
+    if value is None:
         return (f"mu_s = {mu_s:.4g}: neither criterion exists for this brake (see the reasons above): "
                 "chaotic squeal not predicted by eqs. (18)-(21)"), None, None
-    value, eq = min(found)
+    eq = f"{eq}, {MECHANISMS[eq]}"
     if mu_s > value:
         return f"mu_s = {mu_s:.4g} above mu_crit = {value:.4g} ({eq}): chaotic squeal possible", value, eq
     return f"mu_s = {mu_s:.4g} below mu_crit = {value:.4g} ({eq}): no chaotic squeal predicted", value, eq
@@ -54,7 +54,7 @@ def squeal_prediction(prm: Params) -> dict:
                  "limit_cycle_reason": None}
     try:
         ma = modal_analysis(prm)
-        out["squeal_frequency_hz"] = math.sqrt(abs(ma.lam2[ma.unstable_mode].real)) / (2 * math.pi)
+        out["squeal_frequency_hz"] = ma.frequency_hz
         out["growth_rate"] = ma.sigma  # a non-finite value becomes null with a reason in the output
     except (ValueError, ArithmeticError) as e:
         out["squeal_frequency_hz_reason"] = out["growth_rate_reason"] = str(e)

@@ -36,7 +36,8 @@ from brakelib.model.stability import (DEFAULT_NORMALISATION, NONFINITE, NOUT, NS
                                       modal_kernel, normalisation_code, structural_vector)
 
 __all__ = ["Criterion", "mu_crit_stiffness", "mu_crit_stiffness_numeric", "mu_crit_negative_sliding",
-           "negative_sliding_balance", "criteria_summary", "critical_curve", "CriticalCurve", "MU_MAX",
+           "negative_sliding_balance", "criteria_summary", "lowest_mu_crit", "MECHANISMS", "critical_curve",
+           "CriticalCurve", "MU_MAX",
            "brent_kernel", "stiffness_onset_kernel", "negative_sliding_kernel"]
 
 MU_MAX = 5.0  # upper end of the friction range searched by the numerical criteria
@@ -382,6 +383,40 @@ def criteria_summary(params: Params, normalisation: str = DEFAULT_NORMALISATION)
         c, why = _entry(lambda: fn(params))
         out[key], out[key + "_reason"] = (None, why) if c is None else (c.value, c.reason or None)
     return out
+
+
+#: The two closed-form criteria of section 3 and the mechanism each stands for.
+MECHANISMS = {"eq. 19": "stiffness coupling", "eq. 21": "negative sliding"}
+
+
+def lowest_mu_crit(mu_crit_stiffness: float | None, mu_crit_negative_sliding: float | None) -> tuple:
+    """The criteria's critical friction: the lower of eq. (19)'s and eq. (21)'s that exist.
+
+    Both are necessary conditions for chaotic squeal (section 3, eqs. 18-21), so chaos
+    is possible once mu_s exceeds either: the verdict of ``brakelib criteria``, of the
+    explorer and of the report's criteria section.
+
+    Parameters
+    ----------
+    mu_crit_stiffness, mu_crit_negative_sliding : float or None
+        mu_crit of eq. (19) and of eq. (21) (:func:`mu_crit_stiffness`,
+        :func:`mu_crit_negative_sliding`); None or a non-finite number where it does not exist.
+
+    Returns
+    -------
+    value : float or None
+        The lower mu_crit, None where neither exists.
+    equation : {"eq. 19", "eq. 21"} or None
+        Which gives it (:data:`MECHANISMS` names the mechanism).
+
+    Examples
+    --------
+    >>> lowest_mu_crit(0.52, 0.57), lowest_mu_crit(None, 0.57), lowest_mu_crit(None, float("nan"))
+    ((0.52, 'eq. 19'), (0.57, 'eq. 21'), (None, None))
+    """
+    found = [(float(v), eq) for v, eq in ((mu_crit_stiffness, "eq. 19"), (mu_crit_negative_sliding, "eq. 21"))
+             if isinstance(v, (int, float)) and math.isfinite(v)]
+    return min(found) if found else (None, None)
 
 
 def _raise(reason: str):

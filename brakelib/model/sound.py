@@ -146,18 +146,6 @@ class SquealAudio(_audio.Audio):
                 f"{self.j2521_text}")
 
 
-def _linear_frequency(params: Params) -> tuple[float | None, str | None]:
-    """Eq. (13)'s squeal frequency, Hz (as ``brakelib criteria`` prints it)."""
-    from brakelib.model.stability import modal_analysis
-
-    try:
-        ma = modal_analysis(params)
-        f = math.sqrt(abs(ma.lam2[ma.unstable_mode].real)) / (2 * math.pi)
-    except (ValueError, ArithmeticError) as e:
-        return None, str(e)
-    return (f, None) if math.isfinite(f) else (None, "not finite for these parameters")
-
-
 def _check_transpose(transpose) -> float:
     try:
         transpose = float(transpose)
@@ -251,7 +239,9 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     samples, full = _audio.render(x, fs, fade=fade, gain=gain, name=quantity)
     dom = _audio.dominant_frequency(samples, fs)
     squeal = dom / transpose
-    lin, why = _linear_frequency(params)
+    from brakelib.model.stability import squeal_frequency
+
+    lin, why = squeal_frequency(params)
     return SquealAudio(samples=samples, sample_rate=fs, transpose=float(transpose), quantity=quantity, unit=unit,
                        gain=full, gain_mode="peak" if isinstance(gain, str) else "fixed", dominant_frequency=dom,
                        squeal_frequency=squeal, linear_frequency=lin, linear_frequency_reason=why,

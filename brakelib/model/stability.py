@@ -51,7 +51,7 @@ from brakelib.model.presets import Params
 __all__ = ["NORMALISATIONS", "DEFAULT_NORMALISATION", "spragging_factor", "discriminant", "modal_analysis",
            "ModalAnalysis", "effective_damping", "EffectiveDamping", "full_eigenvalues", "hopf_mu", "eigen_scan",
            "EigenScan", "modal_kernel", "discriminant_kernel", "structural_vector", "normalisation_code",
-           "check_finite"]
+           "check_finite", "squeal_frequency"]
 
 #: The real modal mass m_si in c_si = -2 m_si sigma_i (eq. 13) for complex modes, by
 #: name. Eq. (7) fixes the eigenvectors only up to a complex factor per mode, and
@@ -278,6 +278,12 @@ class ModalAnalysis:
         return float(self.c_s[self.unstable_mode])
 
     @property
+    def frequency_hz(self) -> float:
+        """The linear squeal frequency, Hz: sqrt|lambda^2| of the mode the criteria use
+        (``unstable_mode``) over 2 pi, as eq. (13) writes it (:func:`squeal_frequency`)."""
+        return math.sqrt(abs(self.lam2[self.unstable_mode].real)) / (2 * math.pi)
+
+    @property
     def sigma(self) -> float:
         """Largest modal growth rate max Re(s), 1/s."""
         return float(self.growth_rate[self.unstable_mode])
@@ -288,6 +294,45 @@ def _raise_for_status(status: int, params: Params, mu: float) -> None:
         raise ValueError(f"mu={mu!r}: exceptional point (Delta = 0 or f = 0), modes not separable")
     if status == NONFINITE:
         check_finite(f"the modal analysis of eqs. (8), (12), (13) at mu={mu:.6g}", math.inf, params)
+
+
+def squeal_frequency(params: Params) -> tuple[float | None, str | None]:
+    """The brake's linear squeal frequency at its mu_s, Hz, or None with the reason.
+
+    One definition for the outputs that print the criteria's frequency (``brakelib
+    criteria``, "linear, eq. 13"; the own-brake report's criteria section; the sound's
+    comparison): the undamped frequency of the mode the criteria use,
+    sqrt|Re lambda^2| / 2 pi from eq. (7), the frequency of eq. (13)'s decoupled mode
+    (:attr:`ModalAnalysis.frequency_hz`). The explorer, which shows the eigenvalues of
+    the full linearisation (:func:`full_eigenvalues`), gives |Im s| / 2 pi of the least
+    stable one beside them; the two differ by the damping's and friction slope's
+    shift: 0.06% for the paper's fundamental model and 0.5% for its real brake.
+
+    Parameters
+    ----------
+    params : Params
+        The brake.
+
+    Returns
+    -------
+    frequency : float or None
+        Hz; None where eq. (7) has no modes at these parameters (an exceptional point)
+        or the value is not finite.
+    reason : str or None
+        Why ``frequency`` is None.
+
+    Examples
+    --------
+    >>> import brakelib
+    >>> f, why = squeal_frequency(brakelib.real())
+    >>> round(f, 1), why
+    (2848.1, None)
+    """
+    try:
+        f = modal_analysis(params).frequency_hz
+    except (ValueError, ArithmeticError) as e:
+        return None, str(e)
+    return (f, None) if math.isfinite(f) else (None, "not finite for these parameters")
 
 
 def modal_analysis(params: Params, mu: float | None = None,

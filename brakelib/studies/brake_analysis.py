@@ -252,11 +252,10 @@ def closed_form_criteria(params: Params) -> CriteriaVerdict:
     s19, s21 = criteria.mu_crit_stiffness(params), criteria.mu_crit_negative_sliding(params)
     ma = stability.modal_analysis(params)
     values = {"zeta_c": friction.zeta_c(params), "k_mu1": friction.k_mu1(params), "k_mu2": friction.k_mu2(params),
-              "squeal_frequency_hz": float(np.max(np.abs(np.asarray(ma.roots).imag))) / (2 * math.pi),
+              "squeal_frequency_hz": ma.frequency_hz,
               "growth_rate_1_s": ma.sigma, "mu_crit_stiffness": s19.value, "mu_crit_stiffness_reason": s19.reason,
               "mu_crit_negative_sliding": s21.value, "mu_crit_negative_sliding_reason": s21.reason}
-    lowest, lowest_eq = min([(v, e) for v, e in ((s19.value, "eq. 19"), (s21.value, "eq. 21")) if v is not None],
-                            default=(None, None))
+    lowest, lowest_eq = criteria.lowest_mu_crit(s19.value, s21.value)
     mus = np.linspace(0.0 if params.mu_s < 1 else 0.5 * params.mu_s, max(1.0, 1.2 * params.mu_s), 121)[1:]
     return CriteriaVerdict(values=values, stiffness=s19, negative_sliding=s21, lowest=lowest, lowest_eq=lowest_eq,
                            predicted=lowest is not None and params.mu_s > lowest, scan=stability.eigen_scan(params, mus))
