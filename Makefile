@@ -47,6 +47,10 @@ ifeq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && uname -m),x86_64)
 export NPY_DISABLE_CPU_FEATURES := X86_V4 AVX512_ICL AVX512_SPR
 export OPENBLAS_CORETYPE        := Haswell
 endif
+# Results that more than one chapter computes with the same inputs are computed once per
+# run of the chapters (brakelib.book.cache): each run (book, nbval, refresh) gets its own
+# directory, emptied when it starts, so nothing is reused from an earlier run.
+RESULTS   := $(CACHE)/results
 # Executed notebooks and the staged book sources live in the build tree, so that
 # `make book` leaves `git status` clean.
 EXECUTED  := $(BUILD)/executed/book
@@ -125,7 +129,8 @@ auto07p:
 # Run the notebooks (toc order) into the build tree; figures and their data go to
 # _build/executed/book/figures/.  The committed notebooks are not touched.
 notebooks: $(STAMP) warm-kernels
-	$(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
+	@rm -rf $(RESULTS)/book
+	BRAKELIB_RESULT_CACHE=$(RESULTS)/book $(PY) tools/run_notebooks.py --output-dir $(EXECUTED) --jobs $(JOBS)
 
 # numba's cache filled once, $(JOBS) kernels at a time, before the chapters and the unit
 # tests start: otherwise each process that needs a kernel first compiles it itself, two
@@ -139,7 +144,8 @@ warm-kernels: $(STAMP)
 # nbval compares against), then review and commit them; NB="real_brake suppression"
 # re-executes only those.
 refresh-notebooks: $(STAMP) warm-kernels
-	$(PY) tools/run_notebooks.py --in-place --jobs $(JOBS) $(foreach n,$(NB),--only $(n))
+	@rm -rf $(RESULTS)/refresh
+	BRAKELIB_RESULT_CACHE=$(RESULTS)/refresh $(PY) tools/run_notebooks.py --in-place --jobs $(JOBS) $(foreach n,$(NB),--only $(n))
 	@echo "refresh-notebooks: review 'git diff book/' and commit the notebooks"
 
 # Build HTML from stored notebook outputs (execution is off in _config.yml): the
@@ -212,7 +218,8 @@ test-notebooks: $(STAMP)
 	@nbs=$$($(PY) tools/booktoc.py --heaviest-first); \
 	if [ -z "$$nbs" ]; then echo "=== notebooks: none in book/, nbval step skipped"; exit 0; fi; \
 	echo "=== notebooks: pytest --nbval-lax --nbval-current-env -n $(JOBS) --dist loadscope" $$nbs; \
-	rc=0; BRAKELIB_FIG_DIR=$(BUILD)/nbval/figures $(PY) -m pytest --nbval-lax --nbval-current-env \
+	rm -rf $(RESULTS)/nbval; \
+	rc=0; BRAKELIB_FIG_DIR=$(BUILD)/nbval/figures BRAKELIB_RESULT_CACHE=$(RESULTS)/nbval $(PY) -m pytest --nbval-lax --nbval-current-env \
 	  -n $(JOBS) --dist loadscope $$nbs || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "test-notebooks: nothing collected"; rc=0; fi; exit $$rc
 

@@ -90,6 +90,7 @@ _NO_NEGATIVE_SLIDING = ("suppressed", "not-suppressed")
 _FINE_GRID = 400  # the criterion's own mu grid, used to re-check every root
 
 CRITERIA = ("negative-sliding", "stiffness")
+_EQUATION = {"negative-sliding": "eq. 21", "stiffness": "eq. 19"}
 
 # ---------------------------------------------------------------------------
 # validation and settings
@@ -457,7 +458,8 @@ class SuppressionTable:
         norm = "" if self.normalisation == DEFAULT_NORMALISATION else f"   (c_si: {self.normalisation})"
         lines = [f"criterion: {self.criterion}   target: mu_crit >= {self.target:g}   "
                  f"(k_mu2 held: {self.hold_k_mu2}){norm}",
-                 f"nominal mu_crit = {mc}, mu_s = {self.mu_s:g}, margin mu_crit - mu_s = {mg}"]
+                 f"nominal mu_crit ({_EQUATION[self.criterion]}) = {mc}, mu_s = {self.mu_s:g}, "
+                 f"margin mu_crit - mu_s = {mg}"]
         head = f"{'parameter':<9} {'decrease':>14} {'increase':>14}"
         if reference is not None:
             head += f" {'paper dec':>10} {'paper inc':>10}"
