@@ -467,6 +467,35 @@ def test_every_quoted_key_result_is_its_record():
     assert claims_checked >= 2 * sum(1 for q in REGISTRY.values() if q.claim)  # chapter and report
 
 
+_CODE_OUTPUT = re.compile(r'<div class="output (?:stream|text_plain)\b[^"]*"><div class="highlight"><pre>(.*?)</pre>', re.S)
+
+
+def test_every_printed_key_result_is_its_record():
+    """The registry of key results in the code cells' printed output: every line of
+    every page that prints a key result (its quantity's ``printed`` patterns,
+    ``brakelib.book.results.printed_occurrences``) shows the record at the digits it
+    prints, and every pattern is found on some page, so that a printout whose wording
+    changed fails instead of going unchecked."""
+    import html as html_
+
+    from brakelib.book.results import REGISTRY, printed_occurrences, stored_records
+
+    if not PAGES:
+        pytest.skip("_build/html has no pages: build the book first (`make html`)")
+    src = ROOT / "_build" / "src" / "book"
+    recs = stored_records(src if src.is_dir() else ROOT / "book")
+    found, wrong = set(), []
+    for rel in PAGES:
+        for block in _CODE_OUTPUT.findall((HTML / rel).read_text(encoding="utf-8")):
+            for p in printed_occurrences(html_.unescape(re.sub(r"<[^>]+>", "", block))):
+                found.add((p.key, p.pattern))
+                if not p.agrees(recs[p.key].value):
+                    wrong.append((rel, p.key, p.number, recs[p.key].value, p.line.strip()))
+    assert not wrong, wrong
+    patterns = {(q.key, e if isinstance(e, str) else e[0]) for q in REGISTRY.values() for e in q.printed}
+    assert patterns <= found, f"patterns no page prints: {sorted(patterns - found)}"
+
+
 #: Pages with interactive twins of their figures (brakelib.book.interactive).
 INTERACTIVE = ["book/bifurcation_analysis.html", "book/fundamental.html", "book/real_brake.html",
                "book/suppression.html"]

@@ -215,3 +215,15 @@ def test_the_chapters_that_recompute_the_real_brakes_spectrum_get_its_record():
         for value, err in found:
             assert agrees_at_printed_precision(value, rec.value), (name, value, rec.value)
             assert agrees_at_printed_precision(err, rec.uncertainty), (name, err, rec.uncertainty)
+
+
+def test_printed_occurrences_find_a_key_result_in_printed_output():
+    """A code cell's printed line is found by its quantity's pattern, checked at the digits
+    it prints, and a share printed as a fraction is scaled to the record's unit."""
+    from brakelib.book.results import printed_occurrences
+
+    (p,) = printed_occurrences("x\naccumulation of the cascade ~ 0.8203   paper onset of chaos 0.82\n")
+    assert (p.key, p.number) == ("mu_inf", "0.8203") and p.agrees(0.82029) and not p.agrees(0.8213)
+    (ns,) = printed_occurrences("Neimark-Sacker point at damping scale 0.51516: critical multipliers at angle 0.6")
+    assert ns.key == "real_ns" and ns.agrees(51.5162) and not ns.agrees(0.51516)
+    assert printed_occurrences("nominal mu_crit (eq. 19) = 0.3312, mu_s = 0.8") == []

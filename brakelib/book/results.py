@@ -34,7 +34,7 @@ from typing import Any
 from brakelib.book.report import fmt, glued_outputs
 
 __all__ = ["Quantity", "REGISTRY", "Record", "record", "text", "format_uncertain", "stored_records",
-           "tooltip", "agrees_at_printed_precision",
+           "tooltip", "agrees_at_printed_precision", "printed_occurrences", "Printed",
            "recorded"]
 
 #: what a quantity's ``±`` stands for
@@ -65,6 +65,13 @@ class Quantity:
     claim : str
         Key of the paper's claim (:data:`brakelib.book.paper.PAPER`) whose "ours" column is
         this quantity, or "".
+    printed : tuple of str or (str, float)
+        Where code cells print the quantity: regular expressions in which ``{number}``
+        stands for the printed number, matched line by line against every code cell's
+        printed output (:func:`printed_occurrences`); ``(pattern, factor)`` where the
+        number times ``factor`` is the value (a share printed as a fraction of a value
+        in %). The HTML test checks every match against the record and that every
+        pattern still matches somewhere.
     """
 
     key: str
@@ -75,6 +82,7 @@ class Quantity:
     digits: int = 3
     uncertainty: str = ""
     claim: str = ""
+    printed: tuple = ()
 
 
 _CONT = "pseudo-arclength continuation of the exact system (shooting for cycles), located to 1e-9"
@@ -83,57 +91,88 @@ _SPEC = ("Benettin/QR spectrum, adaptive DOPRI5 tangent integrator at the chapte
 
 REGISTRY: dict[str, Quantity] = {q.key: q for q in (
     Quantity("mu_hb", "bifurcation_analysis", "Hopf point of the fundamental model with the friction slope",
-             "", "exact linearisation at each mu_s (falling branch of eq. (5) included); " + _CONT, digits=4),
+             "", "exact linearisation at each mu_s (falling branch of eq. (5) included); " + _CONT, digits=4,
+             printed=(r"Hopf point mu_s = {number}", r"Hopf \(HB\) +mu_s = {number}",
+                      r"with the friction slope \(.*\): {number}")),
     Quantity("l1", "bifurcation_analysis", "first Lyapunov coefficient at that Hopf point (negative: supercritical)",
-             "", "Kuznetsov's formula with finite-difference second and third derivatives"),
+             "", "Kuznetsov's formula with finite-difference second and third derivatives",
+             printed=(r"l1 = {number}: ",)),
     Quantity("mu_pd_small", "bifurcation_analysis", "subcritical period doubling of the small cycle", "",
-             _CONT, digits=4),
+             _CONT, digits=4,
+             printed=(r"small cycle's period doubling at mu_s = {number}",
+                      r"to its period doubling at mu_s = {number}",
+                      r"small cycle at its period doubling, mu_s = {number}",
+                      r"small cycle PD \(subcritical\) +mu_s = {number}")),
     Quantity("pd_small_coefficient", "bifurcation_analysis", "flip coefficient c of the small cycle's period "
              "doubling (normal form u -> -u + c u^3: c < 0 subcritical)", "",
              "Kuznetsov's critical normal form of the Poincare return map (section v_a = 0, |q| = 1 in SI state "
              "units), finite differences of the map at rtol 1e-11 (dynamics.normal_forms.orbit_normal_form)",
-             uncertainty="error estimate of those finite differences (steps h, 2h, 4h)"),
+             uncertainty="error estimate of those finite differences (steps h, 2h, 4h)",
+             printed=(r"flip coefficient c = {number}",)),
     Quantity("pd_small_criticality", "bifurcation_analysis", "criticality of the small cycle's period doubling", "",
              "the sign of its flip coefficient"),
-    Quantity("mu_lpc", "bifurcation_analysis", "fold of cycles where the large cycle is born", "", _CONT, digits=4),
-    Quantity("mu_pd1", "bifurcation_analysis", "first period doubling of the large cycle", "", _CONT, digits=4),
-    Quantity("mu_pd2", "bifurcation_analysis", "second period doubling of the large cycle", "", _CONT, digits=4),
+    Quantity("mu_lpc", "bifurcation_analysis", "fold of cycles where the large cycle is born", "", _CONT, digits=4,
+             printed=(r"fold of cycles at mu_s = {number}", r"fold of cycles \(LPC\) +mu_s = {number}")),
+    Quantity("mu_pd1", "bifurcation_analysis", "first period doubling of the large cycle", "", _CONT, digits=4,
+             printed=(r"PD 1: +1 -> +2 crossings at mu_s = {number}", r"PD 1 \(1 -> 2\) +mu_s = {number}")),
+    Quantity("mu_pd2", "bifurcation_analysis", "second period doubling of the large cycle", "", _CONT, digits=4,
+             printed=(r"PD 2: +2 -> +4 crossings at mu_s = {number}", r"PD 2 \(2 -> 4\) +mu_s = {number}")),
     Quantity("mu_inf", "bifurcation_analysis", "onset of chaos by the period-doubling cascade (its accumulation point)",
              "", "geometric extrapolation of the located doublings with their Feigenbaum ratios; " + _CONT,
-             digits=4, claim="chaos_onset_fundamental"),
+             digits=4, claim="chaos_onset_fundamental",
+             printed=(r"accumulation of the cascade ~ {number}", r"{number} the cascade's last located doubling")),
     Quantity("real_ns", "bifurcation_analysis", "Neimark-Sacker point of the real brake's cycle, as a share of "
-             "nominal damping", "%", _CONT),
+             "nominal damping", "%", _CONT,
+             printed=((r"Neimark-Sacker point at damping scale {number}", 100.0),)),
     Quantity("real_turns", "bifurcation_analysis", "squeal periods per turn of the torus born at that "
-             "Neimark-Sacker point", "squeal periods", "2 pi / the angle of the critical Floquet multipliers"),
+             "Neimark-Sacker point", "squeal periods", "2 pi / the angle of the critical Floquet multipliers",
+             printed=(r"one turn of the torus in {number} squeal periods",)),
     Quantity("mu_coupling", "criteria", "onset of stiffness mode coupling, fundamental model (eq. (19))", "",
              "closed form of eq. (19), equal to the root of its discriminant", digits=4,
-             claim="mu_coupling_fundamental"),
+             claim="mu_coupling_fundamental",
+             printed=(r"stiffness coupling at mu = {number} \(eq\. 19\)",
+                      r"^fundamental +mu_crit stiffness \(eq\. 19\) = {number}",
+                      r"^fundamental +delta_a = -1: eq\. \(19\) mu_crit = +{number}")),
     Quantity("mu_hopf_structural", "criteria", "Hopf point with structural damping only (c_si = 0, the paper's basis)",
              "", "root of the growth rate of the eigenvalues with the friction slope left out", digits=4,
-             claim="mu_hopf_fundamental"),
+             claim="mu_hopf_fundamental",
+             printed=(r"Hopf \(structural damping only, the paper's basis\) at mu = {number}",)),
     Quantity("lambda1_onset", "fundamental", "onset of chaos by the largest Lyapunov exponent", "",
              "smallest mu_s at which lambda_1 passes lyapunov.chaos_test, by bisection over the chapter's onset "
-             "range (lambda_1 alone, lyapunov.INDICATOR_RTOL)", uncertainty=BRACKET),
+             "range (lambda_1 alone, lyapunov.INDICATOR_RTOL)", uncertainty=BRACKET,
+             printed=(r"lambda_1 onset \([^)]*\): mu_s = {number}",)),
     Quantity("lambda1_fundamental", "fundamental", "largest Lyapunov exponent of the fundamental model at "
-             "mu_s = 0.85", "1/s", _SPEC, uncertainty=STDERR),
+             "mu_s = 0.85", "1/s", _SPEC, uncertainty=STDERR,
+             printed=(r"mu_s = 0\.85: K = \S+ from \d+ section points; lambda_1 = {number}",)),
     Quantity("dimension_fundamental", "fundamental", "Kaplan-Yorke dimension at mu_s = 0.85", "", _SPEC,
              claim="dimension_fundamental"),
     Quantity("lambda1_real", "real_brake", "largest Lyapunov exponent of the real brake at 10% damping", "1/s",
-             _SPEC, uncertainty=STDERR),
+             _SPEC, uncertainty=STDERR,
+             printed=(r"0\.1 x damping, bilateral : lambda = \[ *{number}", r"^as built +lambda = \[ *{number}",
+                      r"^as built .*lambda_1 = {number} \+-")),
     Quantity("dimension_real", "real_brake", "Kaplan-Yorke dimension of the real brake at 10% damping", "", _SPEC,
-             claim="dimension_real"),
+             claim="dimension_real",
+             printed=(r"^rtol = 1e-07 +\[.*\] 1/s +dimension {number}",)),
     Quantity("nb_sub_chaotic", "real_brake", "chaotic points of the 5 x 5 sub-grid of the 10%-damping "
              "neighbourhood", "", "the full spectrum's chaos test at each point (library default rtol)"),
     Quantity("contact_min_force_nominal", "contact", "smallest bilateral contact force of the real brake at "
-             "nominal damping", "N", "simulated over the chapter's record (contact.contact_loads), adaptive DOPRI5", digits=4),
+             "nominal damping", "N", "simulated over the chapter's record (contact.contact_loads), adaptive DOPRI5",
+             digits=4,
+             printed=(r"real brake, 1 x nominal damping +N = +\S+ N: min contact force +{number} N",)),
     Quantity("contact_tensile_nominal", "contact", "share of the time the bilateral contact force is tensile "
-             "(real brake, nominal damping)", "%", "the same record", digits=2),
+             "(real brake, nominal damping)", "%", "the same record", digits=2,
+             printed=(r"real brake, 1 x nominal damping .*tensile {number}% of the time",)),
     Quantity("contact_kept", "contact", "real-brake motions that keep their kind with a contact that can open",
              "", "spectrum and section of each motion, bilateral against unilateral contact"),
     Quantity("table2_hits", "suppression", "Table 2 entries within 10% of the paper's", "",
-             "eq. (21) with the library's default c_si normalisation, one parameter at a time"),
-    Quantity("mu_crit_nominal", "suppression", "mu_crit of the real brake at 10% damping (eq. (21))", "",
-             "eq. (21) with the library's default c_si normalisation", digits=4),
+             "eq. (21) with the library's default c_si normalisation, one parameter at a time",
+             printed=(r"^real +within 10%: {number} of",)),
+    Quantity("mu_crit_nominal", "suppression", "mu_crit of the real brake at 10% damping (eq. (21)), Table 2's "
+             "starting point", "", "eq. (21) with k_mu2 held at the brake's value as mu varies, as Table 2 does "
+             "(the criteria chapter's table lets it follow eq. (22) instead), and the library's default c_si "
+             "normalisation", digits=4,
+             printed=(r"nominal mu_crit \(eq\. 21\) = {number}",
+                      r"^real +within 10%: .*mu_crit = {number} +<- default")),
 )}
 
 
@@ -388,3 +427,54 @@ def agrees_at_printed_precision(printed: str, value: float) -> bool:
     x = float(f"{'-' if sign in '-−' and sign else ''}{whole}.{frac or '0'}e{exp or 0}")
     half = 0.5 * 10.0 ** (int(exp or 0) - len(frac))
     return abs(float(value) - x) <= half * (1 + 1e-9) + 1e-300
+
+
+#: What ``{number}`` in a :attr:`Quantity.printed` pattern matches.
+_PRINTED_NUMBER = r"([-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?)"
+
+
+@dataclass(frozen=True)
+class Printed:
+    """One place a code cell prints a key result (:func:`printed_occurrences`): the
+    quantity's ``key``, the ``pattern`` that found it, the ``number`` as printed, the
+    ``factor`` to its unit and the whole ``line``."""
+
+    key: str
+    pattern: str
+    number: str
+    factor: float
+    line: str
+
+    def agrees(self, value: float) -> bool:
+        """Whether the printed number is ``value`` at its printed digits."""
+        return agrees_at_printed_precision(self.number, float(value) / self.factor)
+
+
+def printed_occurrences(text: str) -> list[Printed]:
+    """Every line of ``text`` (a code cell's printed output) that prints a key result,
+    by the quantities' :attr:`Quantity.printed` patterns.
+
+    Parameters
+    ----------
+    text : str
+        Printed output, one or more lines.
+
+    Returns
+    -------
+    list of Printed
+        One per pattern match, in line order.
+
+    Examples
+    --------
+    >>> [(p.key, p.number) for p in printed_occurrences("accumulation of the cascade ~ 0.8203   paper 0.82")]
+    [('mu_inf', '0.8203')]
+    """
+    out = []
+    for line in text.splitlines():
+        for q in REGISTRY.values():
+            for entry in q.printed:
+                pattern, factor = (entry, 1.0) if isinstance(entry, str) else entry
+                m = re.search(pattern.replace("{number}", _PRINTED_NUMBER), line)
+                if m:
+                    out.append(Printed(q.key, pattern, m.group(1), float(factor), line))
+    return out
