@@ -144,38 +144,32 @@ def _orbit(sys_, r=0.5):
     return periodic_orbit(sys_, np.array([1.0, 0.0, r, 0.0]), "Y", 0.0, 1, 1)
 
 
+def _assert_jacobian(rhs, jac, y, p):
+    """jac(y, p) against central differences of rhs (step 1e-6)."""
+    n = y.size
+    J, F = np.empty((n, n)), np.empty((n, n))
+    jac(y, p, J)
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = 1e-6
+        fp, fm = np.empty(n), np.empty(n)
+        rhs(y + e, p, fp)
+        rhs(y - e, p, fm)
+        F[:, k] = (fp - fm) / 2e-6
+    assert np.allclose(J, F, rtol=1e-7, atol=1e-7)
+
+
 def test_flip_system_jacobian_and_multipliers():
     sys_ = flip_system(mu=-0.2, b=0.25)
     rng = np.random.default_rng(1)
     for _ in range(3):
-        y = rng.normal(size=4)
-        J = np.empty((4, 4))
-        flip_jac(y, sys_.p, J)
-        F = np.empty((4, 4))
-        for k in range(4):
-            e = np.zeros(4)
-            e[k] = 1e-6
-            fp, fm = np.empty(4), np.empty(4)
-            flip_rhs(y + e, sys_.p, fp)
-            flip_rhs(y - e, sys_.p, fm)
-            F[:, k] = (fp - fm) / 2e-6
-        assert np.allclose(J, F, rtol=1e-7, atol=1e-7)
+        _assert_jacobian(flip_rhs, flip_jac, rng.normal(size=4), sys_.p)
     o = _orbit(sys_)
     assert o.period == pytest.approx(2 * np.pi, rel=1e-9)
     exact = sorted([-math.exp(2 * np.pi * -0.2), -math.exp(2 * np.pi * (0.25 - BETA)), math.exp(-4 * np.pi)])
     assert np.allclose(sorted(o.multipliers.real), exact, atol=1e-8)
     fold = fold_system(mu=0.2, b=0.25)
-    J, K = np.empty((4, 4)), np.empty((4, 4))
-    y = rng.normal(size=4)
-    fold_jac(y, fold.p, J)
-    for k in range(4):
-        e = np.zeros(4)
-        e[k] = 1e-6
-        fp, fm = np.empty(4), np.empty(4)
-        fold_rhs(y + e, fold.p, fp)
-        fold_rhs(y - e, fold.p, fm)
-        K[:, k] = (fp - fm) / 2e-6
-    assert np.allclose(J, K, rtol=1e-7, atol=1e-7)
+    _assert_jacobian(fold_rhs, fold_jac, rng.normal(size=4), fold.p)
     xi = (0.25 + math.sqrt(0.25 ** 2 + 0.8)) / 2
     o = _orbit(fold, 1.0)
     assert o.points[0, 2] == pytest.approx(xi + 0.5, abs=1e-9)
@@ -416,17 +410,7 @@ def test_ns_curve_of_the_torus_suspension_is_exact():
     sys_ = System(rhs=torus_rhs, jac=torus_jac, p=np.array([-0.2, 0.3]), y0=np.array([1.0, 0.0, 0.5, 0.0]), dt=1e-2,
                   time_scale=2 * np.pi, limit=1e6, state_names=("X", "Y", "R", "Z"), label="torus suspension",
                   rtol=1e-10, atol=1e-12)
-    J, K = np.empty((4, 4)), np.empty((4, 4))
-    y = np.random.default_rng(2).normal(size=4)
-    torus_jac(y, sys_.p, J)
-    for k in range(4):
-        e = np.zeros(4)
-        e[k] = 1e-6
-        fp, fm = np.empty(4), np.empty(4)
-        torus_rhs(y + e, sys_.p, fp)
-        torus_rhs(y - e, sys_.p, fm)
-        K[:, k] = (fp - fm) / 2e-6
-    assert np.allclose(J, K, rtol=1e-7, atol=1e-7)
+    _assert_jacobian(torus_rhs, torus_jac, np.random.default_rng(2).normal(size=4), sys_.p)
     br = C.continue_orbits(sys_, 0, (-0.5, 0.5), _orbit(sys_), -0.2)
     ns = [s for s in br.special if s.type == "NS"][0]
     assert abs(ns.value) < 1e-8
@@ -441,6 +425,78 @@ def test_ns_curve_of_the_torus_suspension_is_exact():
     assert sorted(sp) == ["R3", "R4"]
     assert sp["R4"].b == pytest.approx(0.25, abs=1e-8) and sp["R3"].b == pytest.approx(1 / 3, abs=1e-8)
     assert sp["R3"].name == "1:3 resonance"
+
+
+# ---------------------------------------------------------------------------- the Chenciner suspension
+# The torus suspension with a quintic normal plane and a fifth, decoupled direction W:
+#     w' = (mu + i omega) w + (c |w|^2 - |w|^4) w   (w = xi + i eta),   W' = beta W - W^3.
+# The cycle (cos t, sin t, cos t / 2, sin t / 2, 0) has the multipliers exp(2 pi (mu +- i omega)),
+# exp(-4 pi) and exp(2 pi beta): its NS curve is mu = 0; the torus is born stable for c < 0 and
+# unstable for c > 0 (the NS coefficient d has the sign of c), so the curve has a Chenciner point
+# at c = 0; and at beta = 0 the multiplier of W reaches +1 on it (a fold-NS point of the test).
+
+@njit(cache=True)
+def chenciner_rhs(y, p, out):
+    X, Yc = y[0], y[1]
+    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
+    r2, c2 = xi * xi + eta * eta, X * X + Yc * Yc
+    f = p[0] + p[2] * r2 - r2 * r2
+    out[0] = -Yc + X * (1 - c2)
+    out[1] = X + Yc * (1 - c2)
+    out[2] = f * xi - p[1] * eta + 0.5 * out[0]
+    out[3] = p[1] * xi + f * eta + 0.5 * out[1]
+    out[4] = p[3] * y[4] - y[4] ** 3
+
+
+@njit(cache=True)
+def chenciner_jac(y, p, J):
+    K = np.zeros((4, 4))
+    _clock_jacobian(y[0], y[1], K)
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    r2 = xi * xi + eta * eta
+    f, g = p[0] + p[2] * r2 - r2 * r2, 2 * (p[2] - 2 * r2)
+    K[2, 2] = f + g * xi * xi
+    K[2, 3] = -p[1] + g * xi * eta
+    K[3, 2] = p[1] + g * xi * eta
+    K[3, 3] = f + g * eta * eta
+    J[:, :] = 0.0
+    _stored_jacobian(K, J)
+    J[4, 4] = p[3] - 3 * y[4] ** 2
+
+
+def _chenciner_ns(c, beta):
+    """The system at (mu, omega, c, beta) = (-0.2, 0.3, c, beta) and its NS point in mu."""
+    sys_ = System(rhs=chenciner_rhs, jac=chenciner_jac, p=np.array([-0.2, 0.3, c, beta]),
+                  y0=np.array([1.0, 0.0, 0.5, 0.0, 0.0]), dt=1e-2, time_scale=2 * np.pi, limit=1e6,
+                  state_names=("X", "Y", "R", "Z", "W"), label="Chenciner suspension", rtol=1e-10, atol=1e-12)
+    o = periodic_orbit(sys_, np.array([1.0, 0.0, 0.5, 0.0, 0.0]), "Y", 0.0, 1, 1)
+    br = C.continue_orbits(sys_, 0, (-0.5, 0.5), o, -0.2)
+    return sys_, [s for s in br.special if s.type == "NS"][0]
+
+
+def test_chenciner_point_where_the_ns_coefficient_changes_sign():
+    _assert_jacobian(chenciner_rhs, chenciner_jac, np.random.default_rng(4).normal(size=5),
+                     np.array([0.1, 0.3, 0.7, -0.4]))
+    sys_, ns = _chenciner_ns(-0.1, -0.1)
+    assert abs(ns.value) < 1e-8
+    c = continue_cycle_curve(sys_, ns, 0, (-0.5, 0.5), 2, (-0.15, 0.1))
+    assert c.kind == "NS" and np.max(np.abs(c.a)) < 1e-8  # the curve is mu = 0
+    d = c.coefficient
+    assert np.all(d[c.b < -0.02] < 0) and np.all(d[c.b > 0.02] > 0)
+    (ch,) = [s for s in c.special if s.type == "CH"]
+    # to the finite-difference error of d (the return map's differences at steps of ~5e-3 see the
+    # quintic term: a bias of order h^2 in the cubic coefficient; located at 3.1e-5)
+    assert ch.b == pytest.approx(0.0, abs=1e-4) and abs(ch.a) < 1e-8
+    assert ch.name == "Chenciner (generalised Neimark-Sacker)"
+
+
+def test_fold_ns_point_where_another_multiplier_reaches_one():
+    sys_, ns = _chenciner_ns(-1.0, -0.1)
+    c = continue_cycle_curve(sys_, ns, 0, (-0.5, 0.5), 3, (-0.15, 0.1))
+    assert np.max(np.abs(c.a)) < 1e-8
+    (lpns,) = [s for s in c.special if s.type == "LPNS"]
+    assert lpns.b == pytest.approx(0.0, abs=1e-7)  # exp(2 pi beta) = 1
+    assert [s.type for s in c.special] == ["LPNS"]  # d < 0 all along: no Chenciner point
 
 
 def test_real_brake_ns_curve_against_one_parameter_runs():

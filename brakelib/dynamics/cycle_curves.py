@@ -36,14 +36,26 @@ Codimension-two points, located on the curve to ``locate_tol`` in both parameter
   coefficient c of :func:`~brakelib.dynamics.normal_forms.orbit_normal_form`
   changes sign (super- to subcritical); ``R2`` (1:2 resonance): a second
   multiplier reaches -1 (prod over the others of (m_j + 1) changes sign);
-- on an LPC curve, none yet: the cusp of cycles (the fold coefficient a changes
-  sign) needs the sign of a fixed along the curve, which the normal form's
-  orientation of q (largest component positive) does not give, and the 1:1
-  resonance (a second multiplier at +1) is not validated;
+  ``LPPD`` (fold-flip): another multiplier reaches +1 (prod (m_j - 1)); ``PDNS``
+  (flip-Neimark-Sacker): two others reach a product 1 (prod over their pairs of
+  (m_i m_j - 1));
+- on an LPC curve, ``R1`` (1:1 resonance: a second multiplier at +1), ``LPPD``
+  (another at -1) and ``LPNS`` (fold-Neimark-Sacker: two others of product 1), by
+  the same products; the cusp of cycles (the fold coefficient a changes sign) is not
+  detected: it needs the sign of a fixed along the curve, which the normal form's
+  orientation of q (largest component positive) does not give;
 - on an NS curve, the strong resonances ``R1``-``R4`` (e^(i k theta) = 1, k = 1..4):
   kappa = Re(m_i + m_j) / 2 of the critical pair (cos theta) crosses 1, -1, -1/2
   or 0 (1:3 and 1:4 are tested; 1:1 and 1:2 need kappa to pass beyond +-1, onto a
-  neutral-saddle stretch of the curve); the fold-NS point is not detected.
+  neutral-saddle stretch of the curve); ``CH`` (Chenciner, the generalised NS
+  point): the NS coefficient d changes sign (super- to subcritical torus), whose
+  sign, unlike the fold's a, does not depend on how the critical eigenvectors are
+  oriented; ``LPNS`` and ``PDNS``: another multiplier reaches +1 or -1.
+
+Each test is a product over the multipliers other than the critical ones, so that it
+changes sign, not only touches zero, where one of them crosses +1 or -1 (MatCont's
+test functions for the same points are determinants of bordered matrices with the same
+zeros).
 
 The normal-form coefficient at each point (:class:`CycleCurvePoint`) is c (PD), a
 (LPC) or d (NS, its first Lyapunov coefficient's analogue: d < 0 supercritical).
@@ -68,9 +80,11 @@ __all__ = ["CYCLE_CODIM2_TYPES", "CycleCurvePoint", "CycleCodim2Point", "CycleCu
 
 #: The codimension-two points detected on each kind of cycle curve (module docstring).
 CYCLE_CODIM2_TYPES = {
-    "PD": {"GPD": "generalised period doubling", "R2": "1:2 resonance"},
-    "LPC": {},
-    "NS": {"R1": "1:1 resonance", "R2": "1:2 resonance", "R3": "1:3 resonance", "R4": "1:4 resonance"},
+    "PD": {"GPD": "generalised period doubling", "R2": "1:2 resonance", "LPPD": "fold-flip",
+           "PDNS": "flip-Neimark-Sacker"},
+    "LPC": {"R1": "1:1 resonance", "LPPD": "fold-flip", "LPNS": "fold-Neimark-Sacker"},
+    "NS": {"R1": "1:1 resonance", "R2": "1:2 resonance", "R3": "1:3 resonance", "R4": "1:4 resonance",
+           "CH": "Chenciner (generalised Neimark-Sacker)", "LPNS": "fold-Neimark-Sacker", "PDNS": "flip-Neimark-Sacker"},
 }
 _FD = 1e-5  # central-difference step of g and R in a, b and X, relative to each unknown's scale
 
@@ -198,11 +212,29 @@ def _ns_resonance_tests(m: np.ndarray) -> dict[str, float]:
     return {"R1": kappa - 1.0, "R2": kappa + 1.0, "R3": kappa + 0.5, "R4": kappa}
 
 
-def _resonance_test(m: np.ndarray) -> float:
-    """The 1:2 resonance's test on a PD curve: the product over the multipliers other
-    than the one closest to -1 of (m_j + 1) (NaN for a single multiplier)."""
-    rest = np.delete(m, int(np.argmin(np.abs(m + 1.0))))
-    return float(np.prod(rest + 1.0).real) if rest.size else math.nan
+def _others(m: np.ndarray, kind: str) -> np.ndarray:
+    """The multipliers of a ``kind`` curve's point other than its critical ones: the one
+    closest to -1 (PD) or +1 (LPC), the pair whose product is closest to 1 (NS)."""
+    if kind == "NS":
+        pairs = [(i, j) for i in range(m.size) for j in range(i + 1, m.size)]
+        return np.delete(m, min(pairs, key=lambda ij: abs(m[ij[0]] * m[ij[1]] - 1.0)))
+    return np.delete(m, int(np.argmin(np.abs(m - (-1.0 if kind == "PD" else 1.0)))))
+
+
+def _crossing_tests(rest: np.ndarray) -> dict[str, float]:
+    """Where one of the other multipliers ``rest`` reaches +1 (``fold``: prod (m_j - 1)),
+    -1 (``flip``: prod (m_j + 1)), or two of them a product 1 (``ns``: prod over pairs of
+    (m_i m_j - 1)): the real parts, NaN where ``rest`` has too few multipliers."""
+    pairs = [rest[i] * rest[j] - 1.0 for i in range(rest.size) for j in range(i + 1, rest.size)]
+    return {"fold": float(np.prod(rest - 1.0).real) if rest.size else math.nan,
+            "flip": float(np.prod(rest + 1.0).real) if rest.size else math.nan,
+            "ns": float(np.prod(pairs).real) if pairs else math.nan}
+
+
+#: Which crossing of the other multipliers (:func:`_crossing_tests`) is which point.
+_CROSSINGS = {"PD": {"R2": "flip", "LPPD": "fold", "PDNS": "ns"},
+              "LPC": {"R1": "fold", "LPPD": "flip", "LPNS": "ns"},
+              "NS": {"LPNS": "fold", "PDNS": "flip"}}
 
 
 class _CycleCurveProblem(_HopfCurveProblem):
@@ -302,11 +334,13 @@ class _CycleCurveProblem(_HopfCurveProblem):
                                bp.orbit)
 
     def tests(self, bp: BranchPoint) -> dict[str, float]:
+        cross = _crossing_tests(_others(bp.multipliers, self.kind))
+        out = {name: cross[which] for name, which in _CROSSINGS[self.kind].items()}
         if self.kind == "NS":
-            return _ns_resonance_tests(bp.multipliers)
-        if self.kind != "PD":
-            return {}
-        return {"R2": _resonance_test(bp.multipliers), "GPD": self.coefficient(bp)}
+            out.update(_ns_resonance_tests(bp.multipliers), CH=self.coefficient(bp))
+        elif self.kind == "PD":
+            out["GPD"] = self.coefficient(bp)
+        return out
 
     def gap(self, pa, pb) -> float:
         """The larger of the distances of two curve points in a and in b."""
