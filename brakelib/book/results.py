@@ -127,6 +127,11 @@ REGISTRY: dict[str, Quantity] = {q.key: q for q in (
     Quantity("real_turns", "bifurcation_analysis", "squeal periods per turn of the torus born at that "
              "Neimark-Sacker point", "squeal periods", "2 pi / the angle of the critical Floquet multipliers",
              printed=(r"one turn of the torus in {number} squeal periods",)),
+    Quantity("real_chenciner", "bifurcation_analysis", "Chenciner point on the real brake's Neimark-Sacker curve "
+             "(10% damping), where the torus born on the curve changes between super- and subcritical", "psi",
+             "NS curve of the cycle continued in (mu_s, p) (dynamics.cycle_curves), located where the NS coefficient "
+             "d of dynamics.normal_forms changes sign, to the finite-difference error of d", digits=4,
+             printed=(r"NS of the real brake's cycle: .*CH at p = {number}",)),
     Quantity("mu_coupling", "criteria", "onset of stiffness mode coupling, fundamental model (eq. (19))", "",
              "closed form of eq. (19), equal to the root of its discriminant", digits=4,
              claim="mu_coupling_fundamental",
