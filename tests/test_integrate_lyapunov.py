@@ -91,6 +91,7 @@ def test_batch_identical_to_serial_and_deterministic():
     for b, s in zip(batch, serial):
         assert np.array_equal(b.exponents, s.exponents) and np.array_equal(b.block_estimates, s.block_estimates)
         assert b.steps == s.steps and np.array_equal(b.final_state, s.final_state)
+        assert np.array_equal(b.start_state, s.start_state)  # so convergence_check applies to it
     again = L.lyapunov_batch(sys_, 5.0, 50.0)
     assert all(np.array_equal(a.exponents, b.exponents) for a, b in zip(again, batch))
 

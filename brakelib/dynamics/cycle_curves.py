@@ -84,7 +84,8 @@ CYCLE_CODIM2_TYPES = {
            "PDNS": "flip-Neimark-Sacker"},
     "LPC": {"R1": "1:1 resonance", "LPPD": "fold-flip", "LPNS": "fold-Neimark-Sacker"},
     "NS": {"R1": "1:1 resonance", "R2": "1:2 resonance", "R3": "1:3 resonance", "R4": "1:4 resonance",
-           "CH": "Chenciner (generalised Neimark-Sacker)", "LPNS": "fold-Neimark-Sacker", "PDNS": "flip-Neimark-Sacker"},
+           "CH": "Chenciner (generalised Neimark-Sacker)", "LPNS": "fold-Neimark-Sacker",
+           "PDNS": "flip-Neimark-Sacker"},
 }
 _FD = 1e-5  # central-difference step of g and R in a, b and X, relative to each unknown's scale
 

@@ -545,9 +545,10 @@ class Diverged(RuntimeError):
 
 def _fail(label, status, run: _Run, phase: str, dt_info: str):
     msg = _int.STATUS_MESSAGES[status]
-    raise (Diverged if status == _int.DIVERGED else RuntimeError)(f"lyapunov_spectrum({label}): {'diverged' if status == _int.DIVERGED else 'stopped'} "
-                       f"during the {phase} after {int(run.acc[ACC_STEPS])} steps (t = {run.acc[ACC_T]:.6g}, "
-                       f"{dt_info}): {msg}")
+    error = Diverged if status == _int.DIVERGED else RuntimeError
+    raise error(f"lyapunov_spectrum({label}): {'diverged' if status == _int.DIVERGED else 'stopped'} "
+                f"during the {phase} after {int(run.acc[ACC_STEPS])} steps (t = {run.acc[ACC_T]:.6g}, "
+                f"{dt_info}): {msg}")
 
 
 def _run_transient(rhs, jac, n, run: _Run, p, code, rtol, atol, hmin, limit, t_transient, max_steps, progress,
@@ -1321,8 +1322,8 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     list of LyapunovSpectrum or None
         One :class:`LyapunovSpectrum` per point (exponents in 1/s), or None for a
         point whose trajectory diverged (unless ``raise_on_divergence``); empty for
-        no systems. The results have no ``start_state``, so
-        :func:`convergence_check` cannot be applied to them.
+        no systems. Each carries its ``start_state``, so :func:`convergence_check`
+        applies to it as to a single run's.
 
     Raises
     ------
