@@ -202,13 +202,19 @@ def compound(M) -> np.ndarray:
     return np.array([[M[p, r] * M[q, s] - M[p, s] * M[q, r] for r, s in pairs] for p, q in pairs])
 
 
+def _critical_pair(m: np.ndarray) -> tuple[int, int]:
+    """The indices of an NS point's critical pair: the two multipliers whose product is
+    closest to 1 (e^(+-i theta) on the curve)."""
+    pairs = [(i, j) for i in range(m.size) for j in range(i + 1, m.size)]
+    return min(pairs, key=lambda ij: abs(m[ij[0]] * m[ij[1]] - 1.0))
+
+
 def _ns_resonance_tests(m: np.ndarray) -> dict[str, float]:
-    """The strong resonances on an NS curve: with (m_i, m_j) the pair whose product is
-    closest to 1 (e^(+-i theta) on the curve), kappa = Re(m_i + m_j) / 2 (cos theta;
+    """The strong resonances on an NS curve: with (m_i, m_j) the critical pair
+    (:func:`_critical_pair`), kappa = Re(m_i + m_j) / 2 (cos theta;
     beyond 1 in modulus on a neutral-saddle stretch) against cos theta_k of the
     resonance k: 1:1 (1), 1:2 (-1), 1:3 (-1/2), 1:4 (0)."""
-    pairs = [(i, j) for i in range(m.size) for j in range(i + 1, m.size)]
-    i, j = min(pairs, key=lambda ij: abs(m[ij[0]] * m[ij[1]] - 1.0))
+    i, j = _critical_pair(m)
     kappa = float((m[i] + m[j]).real) / 2
     return {"R1": kappa - 1.0, "R2": kappa + 1.0, "R3": kappa + 0.5, "R4": kappa}
 
@@ -217,8 +223,7 @@ def _others(m: np.ndarray, kind: str) -> np.ndarray:
     """The multipliers of a ``kind`` curve's point other than its critical ones: the one
     closest to -1 (PD) or +1 (LPC), the pair whose product is closest to 1 (NS)."""
     if kind == "NS":
-        pairs = [(i, j) for i in range(m.size) for j in range(i + 1, m.size)]
-        return np.delete(m, min(pairs, key=lambda ij: abs(m[ij[0]] * m[ij[1]] - 1.0)))
+        return np.delete(m, _critical_pair(m))
     return np.delete(m, int(np.argmin(np.abs(m - (-1.0 if kind == "PD" else 1.0)))))
 
 
