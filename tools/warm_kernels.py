@@ -75,7 +75,8 @@ def _criteria():
 
 
 # longest compile first, so that --jobs 2 finishes both halves at about the same time
-TASKS = {"lyapunov": _lyapunov, "poincare": _poincare, "section flow": _section_flow, "sampled": _sampled,
+# (measured on a fresh clone: lyapunov 25 s, sampled 18 s, section flow 14 s, poincare 12 s, criteria 5 s)
+TASKS = {"lyapunov": _lyapunov, "sampled": _sampled, "section flow": _section_flow, "poincare": _poincare,
          "criteria": _criteria}
 
 
