@@ -191,7 +191,63 @@ def test_lpc_curve_of_the_fold_suspension_is_exact():
     for p in c.points:
         assert np.min(np.abs(p.multipliers - 1.0)) < 1e-8
     assert np.allclose(np.abs(c.coefficient), 2 * np.pi, rtol=1e-3)
+    assert len(set(np.sign(c.coefficient))) == 1  # q oriented along the curve: no cusp of cycles
     assert c.special == []
+
+
+# ---------------------------------------------------------------------------- the cusp suspension
+# The same clock with, in the stored coordinates R = xi + X / 2, Z = eta + Y / 2,
+#     xi' = g(xi) = mu + b xi - xi^3,   eta' = (b - BETA) eta:
+# the cycles (cos t, sin t, xi* + cos t / 2, sin t / 2) with g(xi*) = 0 fold where g'(xi*) = 0,
+# on the curve (mu, b) = (-2 s^3, 3 s^2), s = xi*; the return map there is the time-2 pi flow of
+# xi' = g, u -> u + pi g''(s) u^2 + ... (u = xi - s, q = e_R): a = -6 pi s with q oriented along
+# the curve, which changes sign at the cusp of cycles (mu, b) = (0, 0), where three cycles meet.
+
+@njit(cache=True)
+def cusp_rhs(y, p, out):
+    X, Yc = y[0], y[1]
+    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
+    r2 = X * X + Yc * Yc
+    out[0] = -Yc + X * (1 - r2)
+    out[1] = X + Yc * (1 - r2)
+    out[2] = p[0] + p[1] * xi - xi ** 3 + 0.5 * out[0]
+    out[3] = (p[1] - BETA) * eta + 0.5 * out[1]
+
+
+@njit(cache=True)
+def cusp_jac(y, p, J):
+    K = np.zeros((4, 4))
+    _clock_jacobian(y[0], y[1], K)
+    K[2, 2] = p[1] - 3 * (y[2] - 0.5 * y[0]) ** 2
+    K[3, 3] = p[1] - BETA
+    _stored_jacobian(K, J)
+
+
+def test_cusp_of_cycles_where_the_fold_coefficient_changes_sign():
+    sys_ = System(rhs=cusp_rhs, jac=cusp_jac, p=np.array([0.0, 0.12]), y0=np.array([1.0, 0.0, 0.85, 0.0]), dt=1e-2,
+                  time_scale=2 * np.pi, limit=1e6, state_names=("X", "Y", "R", "Z"), label="cusp suspension",
+                  rtol=1e-10, atol=1e-12)
+    _assert_jacobian(cusp_rhs, cusp_jac, np.random.default_rng(5).normal(size=4), np.array([0.1, 0.3]))
+    xi = math.sqrt(0.12)  # the upper cycle at mu = 0
+    o = _orbit(sys_, xi + 0.5)
+    assert o.points[0, 2] == pytest.approx(xi + 0.5, abs=1e-9)
+    br = C.continue_orbits(sys_, 0, (-0.5, 0.5), o, 0.0, direction=-1)
+    lpc = [s for s in br.special if s.type == "LPC"][0]
+    assert lpc.value == pytest.approx(-2 * 0.2 ** 3, abs=1e-8)
+    c = continue_cycle_curve(sys_, lpc, 0, (-0.2, 0.2), 1, (-0.05, 0.3))
+    assert c.kind == "LPC" and c.stop == ("end of range", "end of range")
+    s = np.array([p.orbit.points[0, 2] - 0.5 for p in c.points])  # xi* along the curve
+    assert np.allclose(c.a, -2 * s ** 3, atol=1e-8) and np.allclose(c.b, 3 * s ** 2, atol=1e-8)
+    assert s.min() < -0.25 and s.max() > 0.25  # through the cusp, both ways
+    a = c.coefficient
+    far = np.abs(s) > 0.05
+    assert np.allclose(np.abs(a[far]), 6 * np.pi * np.abs(s[far]), rtol=1e-4)  # to 2.3e-5
+    # oriented along the curve: one sign on each side of the cusp, the opposite on the other
+    assert len(set(np.sign(a[far] * s[far]))) == 1
+    (cpc,) = [p for p in c.special if p.type == "CPC"]
+    # a = -6 pi s vanishes at s = 0: (mu, b) = (-2 s^3, 3 s^2) is located far tighter than s
+    assert abs(cpc.a) < 1e-12 and abs(cpc.b) < 1e-8  # located at b = 3.3e-11
+    assert cpc.name == "cusp of cycles"
 
 
 @pytest.fixture(scope="module")

@@ -180,7 +180,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(brakelib.dynamics.hopf_curve); PD, LPC or NS the curve of the first period doubling, fold "
                         "or Neimark-Sacker point of the cycles in --range (found as without --curve: --from, --at, "
                         "--approach-from), PD with its generalised-PD, 1:2 resonance, fold-flip and flip-NS points, LPC "
-                        "with its 1:1 resonance, fold-flip and fold-NS points, NS with its 1:1-1:4 resonances, "
+                        "with its 1:1 resonance, cusp-of-cycles, fold-flip and fold-NS points, NS with its 1:1-1:4 resonances, "
                         "Chenciner, fold-NS and flip-NS points (brakelib.dynamics.cycle_curves)")
     p.add_argument("--param2", default=None, help="with --curve: the second parameter (e.g. theta_deg or p)")
     p.add_argument("--range2", nargs=2, type=float, default=None, metavar=("C", "D"),

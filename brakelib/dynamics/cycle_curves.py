@@ -41,9 +41,14 @@ Codimension-two points, located on the curve to ``locate_tol`` in both parameter
   (m_i m_j - 1));
 - on an LPC curve, ``R1`` (1:1 resonance: a second multiplier at +1), ``LPPD``
   (another at -1) and ``LPNS`` (fold-Neimark-Sacker: two others of product 1), by
-  the same products; the cusp of cycles (the fold coefficient a changes sign) is not
-  detected: it needs the sign of a fixed along the curve, which the normal form's
-  orientation of q (largest component positive) does not give;
+  the same products; ``CPC`` (cusp of cycles): the fold coefficient a changes sign.
+  a's sign goes with the orientation of the critical eigenvector q (q -> -q turns
+  u -> u + a u^2 into u -> u - a u^2), which the normal form fixes point by point
+  (largest component positive) and which may flip along a curve; the curve orients q
+  continuously instead: each point's q keeps the sign of the nearest point's already
+  oriented one (nearest in the shooting coordinates, scaled by the orbit's extent),
+  the start's keeping the normal form's, so a changes sign only where it passes
+  through zero;
 - on an NS curve, the strong resonances ``R1``-``R4`` (e^(i k theta) = 1, k = 1..4):
   kappa = Re(m_i + m_j) / 2 of the critical pair (cos theta) crosses 1, -1, -1/2
   or 0 (1:3 and 1:4 are tested; 1:1 and 1:2 need kappa to pass beyond +-1, onto a
@@ -58,7 +63,8 @@ test functions for the same points are determinants of bordered matrices with th
 zeros).
 
 The normal-form coefficient at each point (:class:`CycleCurvePoint`) is c (PD), a
-(LPC) or d (NS, its first Lyapunov coefficient's analogue: d < 0 supercritical).
+(LPC, with q oriented along the curve as above) or d (NS, its first Lyapunov
+coefficient's analogue: d < 0 supercritical).
 
 Units: the parameters in theirs, periods in the system's time unit.
 """
@@ -82,7 +88,7 @@ __all__ = ["CYCLE_CODIM2_TYPES", "CycleCurvePoint", "CycleCodim2Point", "CycleCu
 CYCLE_CODIM2_TYPES = {
     "PD": {"GPD": "generalised period doubling", "R2": "1:2 resonance", "LPPD": "fold-flip",
            "PDNS": "flip-Neimark-Sacker"},
-    "LPC": {"R1": "1:1 resonance", "LPPD": "fold-flip", "LPNS": "fold-Neimark-Sacker"},
+    "LPC": {"R1": "1:1 resonance", "LPPD": "fold-flip", "LPNS": "fold-Neimark-Sacker", "CPC": "cusp of cycles"},
     "NS": {"R1": "1:1 resonance", "R2": "1:2 resonance", "R3": "1:3 resonance", "R4": "1:4 resonance",
            "CH": "Chenciner (generalised Neimark-Sacker)", "LPNS": "fold-Neimark-Sacker",
            "PDNS": "flip-Neimark-Sacker"},
@@ -261,6 +267,7 @@ class _CycleCurveProblem(_HopfCurveProblem):
         self.nx = self.sh.S * (self.n - 1)
         self.xs = self.sh.scale(orbit.extremes)  # the scales of X (difference steps, arclength)
         self._coef: dict[tuple[float, float], float] = {}
+        self._oriented: list[tuple[np.ndarray, np.ndarray]] = []  # (scaled X, oriented q) of LPC points
         self.borders(orbit.return_map)
 
     def shifted(self, M) -> np.ndarray:
@@ -319,21 +326,38 @@ class _CycleCurveProblem(_HopfCurveProblem):
                            multipliers=o.multipliers, stable=o.stable, orbit=o)
 
     def coefficient(self, bp: BranchPoint) -> float:
-        """The normal-form coefficient c (PD), a (LPC) or d (NS) at a curve point, NaN
-        where the return map is not smooth enough to give it (cached per point)."""
+        """The normal-form coefficient c (PD), a (LPC, q oriented along the curve:
+        :meth:`_orientation`) or d (NS) at a curve point, NaN where the return map is
+        not smooth enough to give it (cached per point)."""
         from brakelib.dynamics.normal_forms import orbit_normal_form
 
         key = (float(bp.value), float(bp.state[self.nx]))
         if key not in self._coef:
             sp = SpecialPoint(self.kind, bp.value, 0.0, 0, bp.period, bp.orbit.crossings, orbit=bp.orbit)
             try:
-                c = float(orbit_normal_form(self.base, sp).coefficient)
+                nf = orbit_normal_form(self.base, sp)
+                c = float(nf.coefficient)
+                if self.kind == "LPC":
+                    c *= self._orientation(bp.state[:self.nx], nf.q)
             except (RuntimeError, ValueError, np.linalg.LinAlgError):
                 c = math.nan
             if len(self._coef) > 256:
                 self._coef.clear()
             self._coef[key] = c
         return self._coef[key]
+
+    def _orientation(self, x, q) -> float:
+        """+1 or -1: the sign that orients the fold's eigenvector ``q`` (in the section's
+        free coordinates) like that of the nearest point oriented before, in the
+        shooting coordinates ``x`` scaled by the orbit's extent (+1 for the first: the
+        normal form's own orientation). The oriented q is kept for the points after."""
+        xs = np.asarray(x, dtype=float) / self.xs
+        sign = 1.0
+        if self._oriented:
+            near = min(self._oriented, key=lambda ref: float(np.linalg.norm(ref[0] - xs)))
+            sign = -1.0 if float(near[1] @ q) < 0 else 1.0
+        self._oriented.append((xs, sign * np.asarray(q, dtype=float)))
+        return sign
 
     def curve_point(self, bp: BranchPoint) -> CycleCurvePoint:
         return CycleCurvePoint(bp.value, float(bp.state[self.nx]), bp.period, bp.multipliers, self.coefficient(bp),
@@ -346,6 +370,8 @@ class _CycleCurveProblem(_HopfCurveProblem):
             out.update(_ns_resonance_tests(bp.multipliers), CH=self.coefficient(bp))
         elif self.kind == "PD":
             out["GPD"] = self.coefficient(bp)
+        else:
+            out["CPC"] = self.coefficient(bp)
         return out
 
     def gap(self, pa, pb) -> float:
