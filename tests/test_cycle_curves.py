@@ -570,3 +570,25 @@ def test_real_brake_ns_curve_against_one_parameter_runs():
     runs = C.two_parameter_curve(rb, "p", [5.0, 20.0], "mu_s", (0.05, 1.2), "NS")
     o = np.argsort(c.b)
     assert np.allclose(CubicSpline(c.b[o], c.a[o])(runs.outer_values), runs.values, atol=2e-6)
+
+
+def test_real_brake_lpc_curve_through_its_cusp_of_cycles():
+    """The real brake (10% damping): both folds of the cycle born at the Hopf point (one
+    run in mu_s at 10 psi) continue in (mu_s, p) to one and the same cusp of cycles,
+    which lies where the curve turns in pressure (the two fold curves meet there)."""
+    from brakelib import real
+
+    rb = real().with_damping(0.1)
+    res = C.analyse(rb, "mu_s", (0.2, 0.5), start="hopf", max_doublings=0)
+    folds = [s for s in res.special if s.type == "LPC"]
+    assert len(folds) == 2
+    cusps = []
+    for sp in folds:
+        c = continue_cycle_curve(rb, sp, "mu_s", (0.2, 0.5), "p", (5.0, 15.0))
+        (cpc,) = [s for s in c.special if s.type == "CPC"]
+        # the cusp is the curve's least pressure: the sampled points lie above it, the nearest within 0.01 psi
+        assert 0 <= c.b.min() - cpc.b < 1e-2
+        a = c.coefficient[np.isfinite(c.coefficient)]
+        assert a.min() < 0 < a.max()
+        cusps.append((cpc.a, cpc.b))
+    assert cusps[0] == pytest.approx(cusps[1], abs=1e-8)
