@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from brakelib.dynamics.boundaries import cascade_accumulation, curve_crossings
+from brakelib.dynamics.boundaries import cascade_accumulation, curve_crossings, pieces, value_at
 from brakelib.dynamics.continuation import FEIGENBAUM_DELTA, feigenbaum_ratios
 
 D = FEIGENBAUM_DELTA
@@ -83,3 +83,21 @@ def test_the_fundamental_models_chaos_boundary_follows_its_cascade():
     mid = float(value_at(cb.accumulation, [th0])[0])
     assert mid == pytest.approx(ref[1].value + (ref[1].value - ref[0].value) / (D - 1.0), abs=2e-5)
     assert cb.first is cb.pd_curves[0] and ref[0].value < ref[1].value < mid
+
+
+def test_a_curve_that_turns_back_is_cut_into_single_valued_pieces():
+    """The cusp's fold curve (b, a) = (3 s^2, -2 s^3), s from -1 to 1, turns back in b at
+    s = 0: two pieces, on which value_at gives a = -+2 (b / 3)^(3/2) exactly at their points."""
+    s = np.linspace(-1.0, 1.0, 41)
+    curve = SimpleNamespace(b=3 * s ** 2, a=-2 * s ** 3)
+    first, second = pieces(curve)
+    assert first.b[-1] == second.b[0] == 0.0 and first.b.size + second.b.size == s.size + 1
+    b = 3 * s[25:30] ** 2
+    assert np.allclose(value_at(first, b), 2 * (b / 3) ** 1.5) and np.allclose(value_at(second, b), -2 * (b / 3) ** 1.5)
+    with pytest.raises(ValueError, match="single-valued"):
+        value_at(curve, b)
+    flat = SimpleNamespace(b=np.array([0.0, 1.0, 1.0, 2.0]), a=np.zeros(4))  # a flat step is not a turn
+    assert len(pieces(flat)) == 1
+    assert len(pieces(SimpleNamespace(b=s, a=s))) == 1
+    with pytest.raises(ValueError, match="at least two points"):
+        pieces(SimpleNamespace(b=np.zeros(1), a=np.zeros(1)))

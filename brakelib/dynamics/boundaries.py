@@ -21,7 +21,9 @@ of the equilibrium may cross in the plane without meeting in the state space, wh
 the cycle's amplitude at the crossing shows.
 
 Curves are any objects with arrays ``a`` (the first parameter) and ``b`` (the second)
-in arclength order; a curve must be single-valued in b over the range used.
+in arclength order; a curve must be single-valued in b over the range used, and
+:func:`pieces` cuts one that turns back in b (a fold-of-cycles curve through its cusp)
+into stretches that are.
 """
 from __future__ import annotations
 
@@ -32,8 +34,8 @@ import numpy as np
 from brakelib.dynamics.continuation import FEIGENBAUM_DELTA, analyse
 from brakelib.dynamics.cycle_curves import continue_cycle_curve
 
-__all__ = ["Accumulation", "Crossing", "ChaosBoundary", "value_at", "cascade_accumulation", "curve_crossings",
-           "chaos_boundary"]
+__all__ = ["Accumulation", "Crossing", "ChaosBoundary", "Piece", "value_at", "pieces", "cascade_accumulation",
+           "curve_crossings", "chaos_boundary"]
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,54 @@ def value_at(curve, b) -> np.ndarray:
         The curve turns back in b.
     """
     return _on(curve, np.asarray(b, dtype=float))
+
+
+@dataclass(frozen=True)
+class Piece:
+    """A stretch of a curve that is single-valued in its second parameter: ``b`` and
+    ``a`` in the curve's arclength order (:func:`pieces`)."""
+
+    b: np.ndarray
+    a: np.ndarray
+
+
+def pieces(curve) -> list[Piece]:
+    """Cut a curve where it turns back in its second parameter b.
+
+    Parameters
+    ----------
+    curve : curve
+        Arrays ``a`` and ``b`` in arclength order (at least two points).
+
+    Returns
+    -------
+    list of Piece
+        The stretches between the turns, in arclength order, each single-valued in b
+        (so :func:`value_at` applies); the point at a turn belongs to both stretches
+        it joins. A curve without a turn is one piece.
+
+    Raises
+    ------
+    ValueError
+        Fewer than two points.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> v = SimpleNamespace(b=np.array([3.0, 1.0, 0.0, 1.0, 3.0]), a=np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
+    >>> [pc.b.tolist() for pc in pieces(v)]
+    [[3.0, 1.0, 0.0], [0.0, 1.0, 3.0]]
+    """
+    cb, ca = np.asarray(curve.b, float), np.asarray(curve.a, float)
+    if cb.size < 2:
+        raise ValueError(f"curve: needs at least two points, has {cb.size}")
+    turns, last = [], 0.0
+    for i, di in enumerate(np.sign(np.diff(cb))):
+        if di != 0 and last != 0 and di != last:
+            turns.append(i)  # b turns back at point i
+        last = di or last
+    ends = [0, *turns, cb.size - 1]
+    return [Piece(b=cb[i:j + 1], a=ca[i:j + 1]) for i, j in zip(ends[:-1], ends[1:])]
 
 
 def _on(curve, b: np.ndarray) -> np.ndarray:
