@@ -34,7 +34,7 @@ def test_report_for_a_brake_that_is_not_the_papers(tmp_path):
     assert len(summary["spectrum"]["exponents_1_s"]) == 4
     # one section per analysis, in order, each figure below its own heading
     heads = re.findall(r"<h2>([0-9][0-9b-]*)\. ", page)
-    assert heads == ["1", "2", "2b", "3", "4-5", "6", "7"], heads
+    assert heads == ["1", "2", "2b", "3", "4-5", "6", "7", "7b"], heads
     where = {h: page.index(f"<h2>{h}. ") for h in heads}
     for fig, head in (("eigen_loci", "1"), ("lyapunov_convergence", "2"), ("poincare_section", "3"),
                       ("bifurcation", "4-5"), ("branches", "7")):
@@ -50,6 +50,10 @@ def test_report_for_a_brake_that_is_not_the_papers(tmp_path):
     (["report", "--preset", "real", "--samples", "100"], "--samples: the propensity section's samples; add --scatter"),
     (["report", "--preset", "real", "--scatter", "no/such/scatter.toml"], "--scatter no/such/scatter.toml"),
     (["report", "--preset", "real", "--scatter", "SCATTER", "--samples", "3"], "propensity_samples=3"),
+    (["report", "--preset", "real", "--curve-param", "nope"], "--curve-param 'nope': not a parameter of the brake"),
+    (["report", "--preset", "real", "--curve-param", "mu_s"], "curve_param='mu_s': must be the name of a parameter"),
+    (["report", "--preset", "real", "--curve-range", "20", "30"], "--curve-range (20, 30): must contain the brake's p"),
+    (["report", "--preset", "real", "--curve-range", "30", "20"], "curve_range=(30.0, 20.0): must be two finite"),
 ])
 def test_report_bad_options_exit_2_naming_them(argv, message, capsys, tmp_path):
     scatter = tmp_path / "scatter.toml"
@@ -106,3 +110,34 @@ def test_report_propensity_section_matches_the_study(tmp_path):
                 f"{100 * r.ci_high:.1f}] of 512</td>") in body
     assert stems == ["propensity_convergence", "propensity_matrix"]
     assert summary["computed"] and summary["robust_suppression"] and "k_H" in summary["sobol"]["mu_crit_19"]
+
+
+def test_report_curves_section_lists_the_codimension_two_points(tmp_path):
+    """Section 7b: the curves in (mu_s, p) start from section 7's points and carry the
+    codimension-two points the library finds on them, here the real brake's cusp of
+    cycles (10% damping) and the Chenciner point of its Neimark-Sacker curve."""
+    from dataclasses import replace
+
+    from brakelib.dynamics import continuation as cont
+    from brakelib.dynamics.cycle_curves import continue_cycle_curve
+
+    prm = brakelib.real().with_damping(0.1)
+    res = brake_report(prm, tmp_path / "r", replace(TINY, mu_range=(0.6, 0.7), branch_doublings=0), title="r")
+    cv = res.summary["curves"]
+    assert cv["computed"] and cv["param"] == "p" and cv["range"] == [5.0, 20.0] and cv["failed"] == []
+    kinds = {c["kind"]: c for c in cv["curves"]}
+    assert sorted(kinds) == ["HB", "LPC", "NS"]
+    (cpc,) = [s for s in kinds["LPC"]["special"] if s["type"] == "CPC"]
+    (ch,) = [s for s in kinds["NS"]["special"] if s["type"] == "CH"]
+    # the same as the library's own curve from the first fold of the same run
+    an = cont.analyse(prm, "mu_s", (0.3, 0.7), start="hopf", max_doublings=0,
+                      settings=cont.ContinuationSettings(max_points=TINY.branch_points))
+    lpc = [s for s in an.special if s.type == "LPC"][0]
+    direct = [s for s in continue_cycle_curve(prm, lpc, "mu_s", (0.3, 0.7), "p", (5.0, 20.0)).special
+              if s.type == "CPC"][0]
+    assert (cpc["a"], cpc["b"]) == pytest.approx((direct.a, direct.b), abs=1e-9)
+    assert 9.0 < ch["b"] < 9.6  # the bifurcation chapter's 9.289 psi, on a curve over 5..20 psi
+    page = res.index.read_text()
+    at = page.index("<h2>7b. ")
+    assert "cusp of cycles" in page[at:] and page.index('src="curves.png"') > at
+    assert (tmp_path / "r" / "curves.csv").is_file() or any(f["png"] == "curves.png" for f in res.summary["figures"])

@@ -13,6 +13,8 @@ then its figures:
 4-5. the periods on the section over mu_s (the bifurcation diagram) and the chaos onset;
 6. the suppression table (Table 2 for this brake);
 7. the branches over mu_s by numerical continuation, with their special points;
+   7b. the Hopf curve and the first cycle curves in (mu_s, p) with their
+   codimension-two points;
 8. with a scatter file, how often it squeals: the occurrences with 95% Wilson
    intervals, their convergence, the Sobol indices and the robust suppression table.
 
@@ -206,6 +208,33 @@ def _branches_html(page: _Page, a: BrakeAnalysis, name: str) -> dict:
                          "lyapunov_coefficient": sp.lyapunov_coefficient} for sp in an.special]}
 
 
+def _curves_html(page: _Page, a: BrakeAnalysis, name: str) -> dict:
+    """Section 7b and its summary: the curves in (mu_s, curve_param), their
+    codimension-two points, and the curves that could not be continued."""
+    param, (lo, hi) = a.settings.curve_param, a.curve_range
+    head = f"<h2>7b. Curves in (mu_s, {html.escape(param)}) and their codimension-two points</h2>"
+    rows = []
+    for c in a.curves:
+        kind = getattr(c, "kind", "HB")
+        found = "; ".join(f"{sp.type} ({sp.name}) at mu_s = {_fmt(sp.a, 6)}, {param} = {_fmt(sp.b)}"
+                          for sp in c.special) or "none"
+        rows.append((f"{plotting.CURVE_NAMES[kind]} ({len(c.points)} points, {param} {_fmt(c.b.min())}.."
+                     f"{_fmt(c.b.max())}; ends: {c.stop[0]}, {c.stop[1]})", found))
+    rows += [("not continued", why) for why in a.curves_failed]
+    page.add(head + (page.table(rows) if rows else "<p>no curve: no special point to start from</p>"))
+    if a.curves:
+        fig = plotting.continued_curves(a.curves, title=f"{name}: curves in (mu_s, {param})")
+        fig.axes[0].set_xlim(lo, hi)
+        data = {f"{getattr(c, 'kind', 'HB').lower()}_{k}": v for c in a.curves for k, v in ((param, c.b), ("mu_s", c.a))}
+        page.figure(fig, "curves", f"The Hopf curve and the first fold-of-cycles, period-doubling and "
+                    f"Neimark-Sacker curves of the cycles in section 7, continued in mu_s and {param} = "
+                    f"{_fmt(lo)}..{_fmt(hi)}: look for the stars, the codimension-two points where a curve's "
+                    "bifurcation changes character or meets another.", data)
+    return {"computed": True, "param": param, "range": [lo, hi], "failed": list(a.curves_failed),
+            "curves": [{"kind": getattr(c, "kind", "HB"), "n_points": len(c.points), "stop": list(c.stop),
+                        "special": [sp.as_dict() for sp in c.special]} for c in a.curves]}
+
+
 def _matrix_html(page: _Page, res, scatter) -> None:
     """Instability over the first two axes of the operating matrix (a figure), or over
     its one axis (a table)."""
@@ -248,8 +277,9 @@ def _propensity_html(page: _Page, res, scatter, params: Params, n: int) -> dict:
     return {"computed": True, **res.as_dict(), "scatter": scatter.with_means(params).as_dict()}
 
 
-def _summary(a: BrakeAnalysis, name: str, figures, branches: dict, propensity: dict) -> dict:
-    """Every number the page shows (``summary.json``), NaN and inf as null."""
+def _summary(a: BrakeAnalysis, name: str, figures, continuation: tuple[dict, dict], propensity: dict) -> dict:
+    """Every number the page shows (``summary.json``), NaN and inf as null; ``continuation``
+    the summaries of sections 7 and 7b."""
     spec, one, on = a.spectrum, a.verdict, a.onset
     return _finite({
         "name": name, "params": {k: getattr(a.params, k) for k in a.params.__dataclass_fields__},
@@ -267,7 +297,8 @@ def _summary(a: BrakeAnalysis, name: str, figures, branches: dict, propensity: d
         "suppression": {"criterion": a.criterion, "rows": [
             {"parameter": r.parameter, "decrease_pct": r.decrease_pct, "increase_pct": r.increase_pct, "note": r.reason}
             for r in a.suppression.rows]},
-        "branches": branches,
+        "branches": continuation[0],
+        "curves": continuation[1],
         "propensity": propensity,
         "figures": [{"png": f"{s}.png", "caption": c, "data": d} for s, c, d in figures],
         "seconds": a.seconds,
@@ -336,10 +367,12 @@ def brake_report(params: Params, folder: str | Path, settings: ReportSettings = 
     _periods_html(page, a, name)
     _suppression_html(page, a)
     branches = _branches_html(page, a, name) if settings.branch_points > 0 else {"computed": False}
+    curves = (_curves_html(page, a, name) if a.branches is not None and settings.curve_param is not None
+              else {"computed": False})
     propensity = ({"computed": False} if scatter is None else
                   _propensity_html(page, a.propensity, scatter, params, settings.propensity_samples))
     res = ReportResult(folder=folder, index=folder / "index.html", seconds=a.seconds)
-    res.summary = _summary(a, name, page.figures, branches, propensity)
+    res.summary = _summary(a, name, page.figures, (branches, curves), propensity)
     (folder / "summary.json").write_text(json.dumps(res.summary, indent=2, allow_nan=False) + "\n")
     res.index.write_text(_page_html(a, name, res.summary, page.sections), encoding="utf-8")
     return res

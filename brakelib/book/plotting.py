@@ -843,10 +843,51 @@ def exact_boundaries(curve, boundaries, labels, xlabel: str = "theta_deg", title
             ax.plot(b.outer_values, b.values, ["o-", "s-", "D-"][i % 3], color=f"C{i}", ms=4, label=lab)
         else:
             ax.plot(*b, ["-", "-.", ":"][i % 3], color=f"C{i}", label=lab)
-    for x, y, name in points:
-        ax.plot(x, y, "k*", ms=9, label=name)
+    _mark_points(ax, points)
     ax.set_xlabel(label(xlabel))
     ax.set_ylabel(r"static friction $\mu_s$ (–)")
+    ax.set_title(title)
+    fig.tight_layout()
+    legend(ax, "below", ncol=2)
+    return fig
+
+
+def _mark_points(ax, points) -> None:
+    """Codimension-two points ``(outer, inner, name)``, each a black star named in the legend."""
+    for x, y, name in points:
+        ax.plot(x, y, "k*", ms=9, label=name)
+
+
+#: The name of each kind of curve in two parameters, for legends.
+CURVE_NAMES = {"HB": "Hopf curve", "LPC": "fold-of-cycles curve", "PD": "period-doubling curve",
+               "NS": "Neimark-Sacker curve"}
+
+
+def continued_curves(curves, title: str = ""):
+    """Curves continued in two parameters (:class:`~brakelib.dynamics.hopf_curve.HopfCurve`,
+    :class:`~brakelib.dynamics.cycle_curves.CycleCurve`), the first parameter (e.g.
+    mu_s) against the second, each codimension-two point on them marked and named.
+
+    Parameters
+    ----------
+    curves : sequence of HopfCurve or CycleCurve
+        Curves in the same two parameters (``params``), drawn in arclength order.
+    title : str
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes: ``params[1]`` on x, ``params[0]`` on y.
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for i, c in enumerate(curves):
+        ax.plot(c.b, c.a, ["-", "--", "-.", ":"][i % 4], color=f"C{i}",
+                label=CURVE_NAMES[getattr(c, "kind", "HB")] + " (continued)")
+    _mark_points(ax, [(sp.b, sp.a, f"{sp.type}: {sp.name}") for c in curves for sp in c.special])
+    a_name, b_name = curves[0].params
+    ax.set_xlabel(label(b_name))
+    ax.set_ylabel(label(a_name))
     ax.set_title(title)
     fig.tight_layout()
     legend(ax, "below", ncol=2)

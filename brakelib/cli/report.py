@@ -38,12 +38,24 @@ def _report(args: argparse.Namespace) -> None:
         kw["propensity_samples"] = _number("--samples", args.samples, True)
     if args.mu_range:
         kw["mu_range"] = (_number("--mu-range", args.mu_range[0]), _number("--mu-range", args.mu_range[1]))
+    if args.curve_param is not None:
+        kw["curve_param"] = None if args.curve_param.lower() == "none" else args.curve_param
+    if args.curve_range:
+        kw["curve_range"] = (_number("--curve-range", args.curve_range[0]), _number("--curve-range", args.curve_range[1]))
     try:
         settings = ReportSettings(**kw)
     except ValueError as e:
         raise UsageError(str(e)) from None
     if args.quick:
         settings = settings.quick()
+    if settings.curve_param is not None:
+        from brakelib.studies.brake_analysis import curve_range
+
+        try:
+            curve_range(prm, settings)
+        except ValueError as e:
+            raise UsageError(str(e).replace("curve_param=", "--curve-param ").replace("curve_range=", "--curve-range ")) \
+                from None
     scatter = None
     if args.scatter:
         from brakelib.studies.scatter import read_scatter
@@ -82,4 +94,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scatter", metavar="SCATTER.toml",
                    help="add section 8, how often it squeals under this scatter file (as `brakelib propensity`)")
     p.add_argument("--samples", metavar="N", help="the propensity section's samples (default 10000; with --scatter)")
+    p.add_argument("--curve-param", metavar="NAME",
+                   help="second parameter of section 7b's curves in two parameters, with mu_s (default p, the "
+                        "pressure); 'none': no curves")
+    p.add_argument("--curve-range", nargs=2, metavar=("LO", "HI"),
+                   help="its range, containing its value (default half to twice it)")
     p.set_defaults(func=_report)

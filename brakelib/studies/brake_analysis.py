@@ -20,6 +20,11 @@
    lifts mu_crit to ``target``), by eq. (21) where it gives a mu_crit, else eq. (19);
 8. the branches over mu_s by numerical continuation
    (:func:`brakelib.dynamics.continuation.analyse`) from each Hopf point;
+8b. the curves in two parameters, mu_s and ``curve_param`` (default the pressure p):
+   the Hopf curve (:func:`brakelib.dynamics.hopf_curve.continue_hopf_curve`) and the
+   curve of the first fold, period doubling and Neimark-Sacker point of the cycles
+   found in 8 (:func:`brakelib.dynamics.cycle_curves.continue_cycle_curve`), each with
+   its codimension-two points;
 9. with a scatter, how often it squeals (:func:`brakelib.studies.propensity.propensity`).
 
 Horizons are counted in sprag-mode periods 2 pi sqrt(m_a / k_a)
@@ -38,14 +43,15 @@ from typing import Any, Callable
 import numpy as np
 
 from brakelib.design import suppression
-from brakelib.dynamics import bifurcation, lyapunov, onset
+from brakelib.dynamics import bifurcation, cycle_curves, hopf_curve, lyapunov, onset
 from brakelib.dynamics import continuation as cont
+from brakelib.dynamics.system import as_system
 from brakelib.model import criteria, equations, friction, stability
 from brakelib.model.params import Params
 from brakelib.studies.verdict import motion_at, reconcile, section_plane
 
 __all__ = ["ReportSettings", "CriteriaVerdict", "BrakeAnalysis", "analyse_brake", "closed_form_criteria",
-           "scatter_propensity"]
+           "curve_range", "scatter_propensity"]
 
 
 @dataclass(frozen=True)
@@ -75,6 +81,12 @@ class ReportSettings:
         Most points per continued branch (0: no branch diagram).
     branch_doublings : int
         Period doublings followed by branch switching.
+    curve_param : str or None
+        The second parameter of the curves in two parameters (with mu_s), a name
+        :meth:`Params.replace` or the brake's system knows (default "p", the brake
+        pressure, psi); None: no curves.
+    curve_range : (float, float) or None
+        Its range (lo < hi, containing its value); None: half to twice its value.
     propensity_samples : int
         Samples of the scatter (only with a scatter), in [16, 10**7].
 
@@ -96,6 +108,8 @@ class ReportSettings:
     suppression_parameters: tuple[str, ...] | None = None
     branch_points: int = 400
     branch_doublings: int = 1
+    curve_param: str | None = "p"
+    curve_range: tuple[float, float] | None = None
     propensity_samples: int = 10_000
 
     def __post_init__(self):
@@ -115,6 +129,13 @@ class ReportSettings:
                 raise ValueError(f"mu_range={self.mu_range!r}: must be two finite numbers 0 < lo < hi")
         if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
             raise ValueError(f"dt={self.dt!r}: must be a finite number > 0 (s)")
+        if self.curve_param is not None and (not isinstance(self.curve_param, str) or self.curve_param == "mu_s"):
+            raise ValueError(f"curve_param={self.curve_param!r}: must be the name of a parameter other than mu_s, "
+                             "or None")
+        if self.curve_range is not None:
+            lo, hi = self.curve_range
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"curve_range={self.curve_range!r}: must be two finite numbers lo < hi")
 
     def quick(self) -> "ReportSettings":
         """A quarter of every horizon and size (a first look in seconds).
@@ -195,6 +216,10 @@ class BrakeAnalysis:
     suppression : SuppressionTable
     branches : BranchAnalysis or None
         None when not computed or failed (``branches_reason`` says which).
+    curves : list of HopfCurve or CycleCurve
+        The curves in (mu_s, ``settings.curve_param``) over ``curve_range``, with
+        their codimension-two points; ``curves_failed`` says which could not be
+        continued, and why.
     propensity : PropensityResult or None
         With a scatter only.
     seconds : dict
@@ -223,6 +248,9 @@ class BrakeAnalysis:
     branches: Any = None
     branches_reason: str = ""
     branch_range: tuple[float, float] = (math.nan, math.nan)
+    curves: list = field(default_factory=list)
+    curves_failed: list = field(default_factory=list)
+    curve_range: tuple[float, float] = (math.nan, math.nan)
     propensity: Any = None
     scatter: Any = None
     seconds: dict = field(default_factory=dict)
@@ -318,6 +346,55 @@ def _branches(a: BrakeAnalysis) -> None:
         a.branches_reason = str(e)
 
 
+def curve_range(params: Params, settings: ReportSettings) -> tuple[float, float]:
+    """The range of the second parameter of the curves in two parameters (analysis 8b).
+
+    Parameters
+    ----------
+    params : Params
+        The brake.
+    settings : ReportSettings
+        Its ``curve_param`` (not None) and ``curve_range``.
+
+    Returns
+    -------
+    (float, float)
+        ``settings.curve_range``, else half to twice the parameter's value, in its unit.
+
+    Raises
+    ------
+    ValueError
+        ``curve_param`` not a parameter of the brake, or a range without its value.
+    """
+    try:
+        v = float(as_system(params).vary(settings.curve_param).base_value)
+    except ValueError as e:
+        raise ValueError(f"curve_param={settings.curve_param!r}: not a parameter of the brake ({e})") from None
+    lo, hi = settings.curve_range or (min(0.5 * v, 2 * v), max(0.5 * v, 2 * v))
+    if not lo < v < hi:
+        raise ValueError(f"curve_range=({lo:g}, {hi:g}): must contain the brake's {settings.curve_param} = {v:g}"
+                         + ("" if settings.curve_range else "; give curve_range (--curve-range) for a parameter "
+                            "whose value is 0"))
+    return lo, hi
+
+
+def _curves(a: BrakeAnalysis) -> None:
+    """8b: the Hopf curve and the first LPC, PD and NS curves of the cycles found in 8."""
+    name, rng = a.settings.curve_param, a.curve_range
+    runs = [("HB", lambda: hopf_curve.continue_hopf_curve(a.params, "mu_s", a.branch_range, name, rng))]
+    seen = set()
+    for sp in a.branches.special:
+        if sp.type in ("LPC", "PD", "NS") and sp.orbit is not None and sp.type not in seen:
+            seen.add(sp.type)
+            runs.append((sp.type, lambda sp=sp: cycle_curves.continue_cycle_curve(a.params, sp, "mu_s",
+                                                                                   a.branch_range, name, rng)))
+    for kind, run in runs:
+        try:
+            a.curves.append(run())
+        except (RuntimeError, ValueError) as e:
+            a.curves_failed.append(f"{kind}: {e}")
+
+
 def scatter_propensity(params: Params, scatter, n_samples: int):
     """How often the brake squeals under ``scatter``, as the report studies it.
 
@@ -376,6 +453,12 @@ def analyse_brake(params: Params, settings: ReportSettings = ReportSettings(), s
     BrakeAnalysis
         Every result, with the wall time of each part.
 
+    Raises
+    ------
+    ValueError
+        ``settings.curve_param`` not a parameter of the brake, or a curve range that
+        does not contain its value.
+
     See Also
     --------
     brakelib.book.brake_report.brake_report : the same, rendered as an HTML page.
@@ -385,6 +468,8 @@ def analyse_brake(params: Params, settings: ReportSettings = ReportSettings(), s
     a = BrakeAnalysis(params=params, settings=settings, period=period, t_transient=settings.transient_periods * period,
                       t_lyapunov=settings.lyapunov_periods * period, plane=section_plane(params),
                       mu_range=settings.mu_range or (0.7 * params.mu_s, 1.1 * params.mu_s), scatter=scatter)
+    if settings.branch_points > 0 and settings.curve_param is not None:
+        a.curve_range = curve_range(params, settings)
     parts = [("criteria", "criteria", lambda a: setattr(a, "criteria", closed_form_criteria(a.params))),
              ("spectrum", f"Lyapunov spectrum ({settings.lyapunov_periods:g} periods)", _spectrum),
              ("sound", "sound", _sound), ("section", "Poincare section", _section),
@@ -392,6 +477,9 @@ def analyse_brake(params: Params, settings: ReportSettings = ReportSettings(), s
              ("onset", "chaos onset", _onset), ("suppression", "suppression table", _suppression)]
     if settings.branch_points > 0:
         parts.append(("branches", "branches by continuation over mu_s", _branches))
+        if settings.curve_param is not None:
+            parts.append(("curves", f"curves in (mu_s, {settings.curve_param}) and their codimension-two points",
+                          lambda a: _curves(a) if a.branches is not None else None))
     if scatter is not None:
         parts.append(("propensity", f"how often it squeals: {settings.propensity_samples} samples of the scatter",
                       _propensity))
