@@ -132,6 +132,12 @@ REGISTRY: dict[str, Quantity] = {q.key: q for q in (
              "NS curve of the cycle continued in (mu_s, p) (dynamics.cycle_curves), located where the NS coefficient "
              "d of dynamics.normal_forms changes sign, to the finite-difference error of d", digits=4,
              printed=(r"NS of the real brake's cycle: .*CH at p = {number}",)),
+    Quantity("real_cusp_of_cycles", "bifurcation_analysis", "cusp of cycles on the real brake's fold-of-cycles "
+             "curve (10% damping): the least pressure at which the cycle born at the Hopf point folds back and "
+             "forward again (two folds, hysteresis)", "psi",
+             "LPC curve of the cycle continued in (mu_s, p) (dynamics.cycle_curves), located where the fold "
+             "coefficient a (its eigenvector oriented along the curve) changes sign", digits=4,
+             printed=(r"LPC of the real brake's cycle: .*CPC at p = {number}",)),
     Quantity("mu_coupling", "criteria", "onset of stiffness mode coupling, fundamental model (eq. (19))", "",
              "closed form of eq. (19), equal to the root of its discriminant", digits=4,
              claim="mu_coupling_fundamental",
