@@ -15,12 +15,10 @@ MAX_PARAMS = 8
 #: public functions over MAX_PARAMS today, with their count: they take the integrator's
 #: settings (method, dt, rtol, atol) and the horizons one by one
 OVER_PARAMS = {
-    "dynamics/lyapunov.py:lyapunov_spectrum_system": 21,
     "dynamics/bifurcation.py:bifurcation_diagram": 19,
     "dynamics/poincare.py:poincare_section_system": 18,
     "studies/propensity.py:propensity": 17,
     "studies/maps.py:lyapunov_map": 17,
-    "dynamics/lyapunov.py:lyapunov_spectrum": 17,
     "dynamics/bifurcation.py:bifurcation_point": 17,
     "dynamics/onset.py:chaos_onset": 16,
     "model/sound.py:squeal_audio": 13,
@@ -28,7 +26,6 @@ OVER_PARAMS = {
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
     "studies/chaos.py:chaos_outcomes": 12,
     "dynamics/store.py:sweep_to_store": 12,
-    "dynamics/lyapunov.py:lyapunov_batch": 12,
     "dynamics/continuation.py:two_parameter_curve": 12,
     "design/suppression.py:required_change": 12,
     "dynamics/sweep.py:sweep": 11,

@@ -92,7 +92,8 @@ from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
-from brakelib.dynamics.system import Periods, as_system
+from brakelib.dynamics.solver import SolverDefaults, SolverOptions, resolve, take_options
+from brakelib.dynamics.system import Periods, System, as_system
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_exponent1", "lyapunov_batch", "lyapunov_spectrum_system",
            "Diverged",
@@ -488,14 +489,6 @@ class LyapunovSpectrum:
         return d
 
 
-def _method(method, dt) -> str:
-    """Default method: "rk4" when a fixed step ``dt`` is given, else "dopri5"."""
-    if method is None:
-        return "rk4" if dt is not None else "dopri5"
-    _int.method_code(method)
-    return method
-
-
 def _chunks(n: int, progress: bool, parts: int = 100) -> list[tuple[int, int]]:
     if not progress or n <= 1:
         return [(0, n)]
@@ -701,9 +694,9 @@ def _summarise(run: _Run, n, m, n_blocks, label, dt_info, warn_sum_rule=True):
                 chaos_threshold=thr, window_lambda1=w.copy(), sustained=sustained)
 
 
-def _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors, rtol, atol):
-    """Clear errors for bad horizons, start state, block and vector counts and
-    tolerances; returns (renorm_every, n_blocks, number of tangent vectors)."""
+def _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors):
+    """Clear errors for bad horizons, start state, block and vector counts (the
+    tolerances: :func:`~brakelib.dynamics.solver.resolve`); returns (renorm_every, n_blocks, number of tangent vectors)."""
     if not (isinstance(t_transient, (int, float, np.floating)) and t_transient >= 0 and math.isfinite(t_transient)):
         raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
     if not (isinstance(t_total, (int, float, np.floating)) and t_total > 0 and math.isfinite(t_total)):
@@ -718,7 +711,6 @@ def _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors, rtol,
     m = y0.size if n_vectors is None else int(n_vectors)
     if not 1 <= m <= y0.size:
         raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{y0.size}")
-    _int.check_tolerances(rtol, atol)
     return renorm_every, n_blocks, m
 
 
@@ -753,12 +745,63 @@ def _intervals(code, h, t_transient, t_total, renorm_every, renorm_interval, n_b
     return renorm_every, tau, max(int(round(t_total / tau)), n_blocks)
 
 
-def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: float, dt: float | None = None,
-                             method: str | None = None, rtol: float = 1e-6, atol: float = 1e-9,
-                             renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20,
-                             limit: float = math.inf, n_running: int = 200, t_align: float | None = None,
-                             n_vectors: int | None = None, progress: bool = False, max_steps: int | None = None,
-                             label: str = "system", warn_sum_rule: bool = True) -> LyapunovSpectrum:
+@dataclass(frozen=True)
+class SpectrumOptions:
+    """How a Lyapunov spectrum is measured (the integrator's settings are a
+    :class:`~brakelib.dynamics.solver.SolverOptions`); every field is also accepted as a
+    keyword shortcut of :func:`lyapunov_spectrum`, :func:`lyapunov_spectrum_system`
+    and :func:`lyapunov_batch`.
+
+    Parameters
+    ----------
+    renorm_every : int
+        Gram-Schmidt every ``renorm_every`` steps (RK4) or x the first trial step
+        (adaptive), unless ``renorm_interval`` is given; >= 1.
+    renorm_interval : float, optional
+        Time between Gram-Schmidt, s (adaptive: at most half a block).
+    n_blocks : int
+        Blocks of the measured time for the standard errors (>= 2).
+    n_running : int
+        Points of the running estimate (at most the number of intervals).
+    n_vectors : int, optional
+        Tangent vectors, 1..n (default n: the spectrum; 1: lambda_1 alone, at a
+        fraction of the cost: then ``sum_check`` and the Kaplan-Yorke dimension are
+        NaN and the chaos test has no zero exponent to calibrate against).
+    t_align : float or Periods, optional
+        Tangent alignment after the transient, discarded (module docstring,
+        "Alignment"); default :data:`ALIGN_FRACTION` x ``t_total``.
+
+    See Also
+    --------
+    lyapunov_spectrum
+
+    Examples
+    --------
+    >>> SpectrumOptions(n_vectors=1).n_blocks
+    20
+    """
+
+    renorm_every: int = 10
+    renorm_interval: float | None = None
+    n_blocks: int = 20
+    n_running: int = 200
+    n_vectors: int | None = None
+    t_align: float | None = None
+
+
+#: the engine's solver defaults: rtol 1e-6, atol 1e-9 as given (a bare system's),
+#: the first step estimated over the whole horizon
+_ENGINE_RULES = SolverDefaults(scale_atol=False, first_step="estimate")
+#: a System's: rtol :data:`RTOL`, its atol rescaled, first step its dt, adaptive runs
+#: bounded by budget.adaptive_step_bound at :data:`INDICATOR_RTOL`
+_SYSTEM_RULES = SolverDefaults(rtol=RTOL, step_bound=True, rtol_ref=INDICATOR_RTOL)
+#: :func:`lyapunov_batch`'s: the same at rtol :data:`INDICATOR_RTOL`
+_BATCH_RULES = replace(_SYSTEM_RULES, rtol=INDICATOR_RTOL)
+_ENGINE_PLAIN = {"limit": math.inf, "progress": False, "label": "system", "warn_sum_rule": True}
+
+
+def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: float,
+                             solver: SolverOptions | None = None, **options) -> LyapunovSpectrum:
     """Lyapunov spectrum of any compiled system ``rhs(y, p, out)``, ``jac(y, p, J)``.
 
     The engine of :func:`lyapunov_spectrum`, on bare compiled functions, horizons in
@@ -778,43 +821,21 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
         Discarded time (state only), >= 0, in the system's time unit (s).
     t_total : float
         Measured time after the transient (and the alignment), > 0 (s).
-    dt : float, optional
-        RK4: the fixed step; DOPRI5: the first trial step (default
-        :func:`brakelib.dynamics.integrate.initial_step`); s.
-    method : {"dopri5", "rk4"}, optional
-        "dopri5": adaptive, error control on the state and every tangent column,
-        tolerances ``rtol``/``atol``; "rk4": fixed step ``dt``. Default "rk4" when
-        ``dt`` is given, else "dopri5".
-    rtol, atol : float
-        Adaptive tolerances.
-    renorm_every : int
-        Gram-Schmidt every ``renorm_every`` steps (RK4) or x the first trial step
-        (adaptive), unless ``renorm_interval`` is given; >= 1.
-    renorm_interval : float, optional
-        Time between Gram-Schmidt, s (adaptive: at most half a block).
-    n_blocks : int
-        Blocks of the measured time for the standard errors (>= 2).
-    limit : float
-        Blow-up bound on |y|.
-    n_running : int
-        Points of the running estimate (at most the number of intervals).
-    t_align : float, optional
-        Tangent alignment after the transient, discarded, s (default
-        :data:`ALIGN_FRACTION` x ``t_total``).
-    n_vectors : int, optional
-        Tangent vectors, 1..n (default n). 1 gives lambda_1 alone at a fraction of
-        the cost: then ``sum_check`` and the Kaplan-Yorke dimension are NaN and the
-        chaos test has no zero exponent to calibrate against (:func:`chaos_test`
-        with ``flow=False``).
-    progress : bool
-        tqdm progress bars (results identical).
-    max_steps : int, optional
-        Bound on steps (default :data:`brakelib.dynamics.budget.MAX_STEPS`).
-    label : str
-        How messages name the system.
-    warn_sum_rule : bool
-        Warn (RuntimeWarning) when sum(exponents) and ``trace_mean`` differ by more
-        than :data:`SUM_RULE_TOL` (full spectra only).
+    solver : SolverOptions, optional
+        "dopri5" (error control on the state and every tangent column) or "rk4"
+        (fixed step ``dt``), default "rk4" when ``dt`` is given, else "dopri5";
+        ``dt`` for DOPRI5 is the first trial step (default
+        :func:`brakelib.dynamics.integrate.initial_step`); rtol default 1e-6, atol
+        1e-9; ``max_steps`` default :data:`brakelib.dynamics.budget.MAX_STEPS`.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); ``spectrum`` (a
+        :class:`SpectrumOptions`) or its fields ``renorm_every``,
+        ``renorm_interval``, ``n_blocks``, ``n_running``, ``n_vectors``, ``t_align``
+        (s); and ``limit`` (blow-up bound on |y|, default inf), ``progress`` (tqdm
+        bars, results identical), ``label`` (how messages name the system),
+        ``warn_sum_rule`` (default True: warn when sum(exponents) and
+        ``trace_mean`` differ by more than :data:`SUM_RULE_TOL`, full spectra only).
 
     Returns
     -------
@@ -825,7 +846,10 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     Raises
     ------
     ValueError
-        A horizon, count, step, tolerance or start state out of range (named).
+        A horizon, count, step, tolerance or start state out of range (named), or
+        a field given both in its record and as a shortcut.
+    TypeError
+        An unknown keyword.
     RuntimeError
         The trajectory diverged (not finite / beyond ``limit``), the adaptive step
         underflowed, or ``max_steps`` was reached.
@@ -833,51 +857,46 @@ def lyapunov_spectrum_system(rhs, jac, y0, p, *, t_transient: float, t_total: fl
     See Also
     --------
     lyapunov_spectrum : the same for a System or Params, with defaults.
+    brakelib.dynamics.solver.SolverOptions
     """
     from brakelib.dynamics import budget
 
+    solver, kw = take_options("lyapunov_spectrum_system", options, solver,
+                              records={"spectrum": SpectrumOptions()}, plain=_ENGINE_PLAIN)
+    sp = kw["spectrum"]
     y0 = np.array(y0, dtype=float).ravel()
     n = y0.size
     p = np.ascontiguousarray(p, dtype=float)
-    method = _method(method, dt)
-    code = _int.method_code(method)
-    renorm_every, n_blocks, m = _validate(t_transient, t_total, y0, renorm_every, n_blocks, n_vectors, rtol, atol)
-    t_align = _align_time(t_align, t_total)
+    renorm_every, n_blocks, m = _validate(t_transient, t_total, y0, sp.renorm_every, sp.n_blocks, sp.n_vectors)
+    t_align = _align_time(sp.t_align, t_total)
     horizon = t_transient + t_align + t_total
-    if dt is None:
-        h = _int.initial_step(rhs, y0, p, horizon, rtol, atol)
-    else:
-        h = float(dt)
-        budget.check_step(h, horizon)
-    renorm_every, tau, n_ren = _intervals(code, h, t_transient, t_total, renorm_every, renorm_interval, n_blocks)
-    max_steps = budget.MAX_STEPS if max_steps is None else int(max_steps)
-    hmin = 1e-14 * max(horizon, 1e-300)
-    dt_info = f"dt = {h:.3g}" if code == _int.RK4 else f"rtol = {rtol:.3g}, atol = {atol:.3g}"
-    n_running = max(1, min(int(n_running), n_ren))
-    run = _new_run(y0, n, m, n_blocks, n_running, h)
-    if code != _int.RK4:
+    rs = resolve(solver, System(rhs=rhs, jac=jac, p=p, y0=y0, dt=math.nan), horizon, _ENGINE_RULES)
+    if solver.dt is not None:
+        budget.check_step(rs.h, horizon)
+    renorm_every, tau, n_ren = _intervals(rs.code, rs.h, t_transient, t_total, renorm_every, sp.renorm_interval,
+                                          n_blocks)
+    dt_info = f"dt = {rs.h:.3g}" if rs.code == _int.RK4 else f"rtol = {rs.rtol:.3g}, atol = {rs.atol:.3g}"
+    run = _new_run(y0, n, m, n_blocks, max(1, min(int(sp.n_running), n_ren)), rs.h)
+    if rs.code != _int.RK4:
         run.acc[ACC_HMAX] = t_total / (2 * n_blocks)
-    _run_transient(rhs, jac, n, run, p, code, float(rtol), float(atol), hmin, float(limit), float(t_transient),
-                   max_steps, progress, label, dt_info)
-    t_tr_done = float(run.acc[ACC_T]) if code != _int.RK4 else int(round(t_transient / h)) * h
+    limit, progress, label = float(kw["limit"]), kw["progress"], kw["label"]
+    _run_transient(rhs, jac, n, run, p, rs.code, rs.rtol, rs.atol, rs.hmin, limit, float(t_transient),
+                   rs.max_steps, progress, label, dt_info)
+    t_tr_done = float(run.acc[ACC_T]) if rs.code != _int.RK4 else int(round(t_transient / rs.h)) * rs.h
     run.acc[ACC_T] = 0.0
     start = run.z[:n].copy()
-    t_meas = n_ren * tau if code == _int.RK4 else float(t_total)
-    _run_measurement(rhs, jac, n, m, run, p, code, float(rtol), float(atol), hmin, float(limit), float(tau), t_meas,
-                     n_ren, n_blocks, max_steps, progress, label, dt_info, t_align)
-    summary = _summarise(run, n, m, n_blocks, label, dt_info, warn_sum_rule)
-    steps = int(run.acc[ACC_STEPS])
-    return LyapunovSpectrum(**summary, t_transient=t_tr_done, t_total=float(run.block_times.sum()), dt=h,
-                            renorm_every=renorm_every, n_blocks=n_blocks, steps=steps,
-                            final_state=run.z[:n].copy(), method=method, rtol=float(rtol), atol=float(atol),
+    t_meas = n_ren * tau if rs.code == _int.RK4 else float(t_total)
+    _run_measurement(rhs, jac, n, m, run, p, rs.code, rs.rtol, rs.atol, rs.hmin, limit, float(tau), t_meas,
+                     n_ren, n_blocks, rs.max_steps, progress, label, dt_info, t_align)
+    summary = _summarise(run, n, m, n_blocks, label, dt_info, kw["warn_sum_rule"])
+    return LyapunovSpectrum(**summary, t_transient=t_tr_done, t_total=float(run.block_times.sum()), dt=rs.h,
+                            renorm_every=renorm_every, n_blocks=n_blocks, steps=int(run.acc[ACC_STEPS]),
+                            final_state=run.z[:n].copy(), method=rs.method, rtol=rs.rtol, atol=rs.atol,
                             renorm_interval=float(tau), n_vectors=m, t_align=t_align, start_state=start)
 
 
-def lyapunov_spectrum(system, t_transient=T_TRANSIENT, t_total=T_TOTAL, dt: float | None = None, *,
-                      method: str | None = None, rtol: float | None = None, atol: float | None = None,
-                      renorm_every: int = 10, renorm_interval: float | None = None, n_blocks: int = 20, y0=None,
-                      n_running: int = 200, t_align=None, n_vectors: int | None = None, check: bool = False,
-                      progress: bool = False, max_steps: int | None = None) -> LyapunovSpectrum:
+def lyapunov_spectrum(system, t_transient=T_TRANSIENT, t_total=T_TOTAL, *, y0=None, check: bool = False,
+                      progress: bool = False, solver: SolverOptions | None = None, **options) -> LyapunovSpectrum:
     """Lyapunov spectrum of a system by the variational equations (section 2.3, eq. 16-17).
 
     Parameters
@@ -890,36 +909,25 @@ def lyapunov_spectrum(system, t_transient=T_TRANSIENT, t_total=T_TOTAL, dt: floa
         system's time unit) or :class:`~brakelib.dynamics.system.Periods` of the
         system's time scale (the brake's squeal period). Defaults
         :data:`T_TRANSIENT`, :data:`T_TOTAL`.
-    dt : float, optional
-        Fixed RK4 step, s (selects ``method="rk4"``); default the system's step.
-    method : {"dopri5", "rk4"}, optional
-        Default "dopri5" (adaptive) unless ``dt`` is given.
-    rtol, atol : float, optional
-        Adaptive tolerances; default :data:`RTOL` and the system's atol scaled by
-        rtol / :attr:`System.rtol`.
-    renorm_every : int
-        Adaptive: Gram-Schmidt every ``renorm_every`` system steps; RK4: steps.
-    renorm_interval : float, optional
-        Time between Gram-Schmidt, s (overrides ``renorm_every``).
-    n_blocks : int
-        Blocks of the measured time for the standard errors (>= 2).
     y0 : array_like, optional
         Start state; default the system's (the brake's :func:`brakelib.model.initial_state`).
-    n_running : int
-        Points of the running estimate.
-    t_align : float or Periods, optional
-        Tangent-vector alignment after the transient, discarded (module docstring,
-        "Alignment"); default :data:`ALIGN_FRACTION` x ``t_total``.
-    n_vectors : int, optional
-        Tangent vectors (default n: the spectrum; 1: lambda_1 alone).
     check : bool
         Also run the convergence check (:func:`convergence_check`): the result's
         ``convergence`` and ``converged``, and a RuntimeWarning when it fails.
     progress : bool
         tqdm progress bars (results identical).
-    max_steps : int, optional
-        Bound on adaptive steps (default
-        :func:`brakelib.dynamics.budget.adaptive_step_bound` of the horizon).
+    solver : SolverOptions, optional
+        Default "dopri5" (adaptive) unless ``dt`` (the fixed RK4 step, s) is given;
+        first step the system's dt; rtol default :data:`RTOL`, atol the system's
+        scaled by rtol / :attr:`System.rtol`; ``max_steps`` (adaptive) default
+        :func:`brakelib.dynamics.budget.adaptive_step_bound` of the horizon.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); ``spectrum`` (a
+        :class:`SpectrumOptions`) or its fields ``renorm_every`` (adaptive:
+        Gram-Schmidt every ``renorm_every`` system steps; RK4: steps),
+        ``renorm_interval`` (s, overrides ``renorm_every``), ``n_blocks``,
+        ``n_running``, ``n_vectors``, ``t_align`` (float or Periods).
 
     Returns
     -------
@@ -929,7 +937,10 @@ def lyapunov_spectrum(system, t_transient=T_TRANSIENT, t_total=T_TOTAL, dt: floa
     Raises
     ------
     ValueError
-        A horizon, count, tolerance or start state out of range (named).
+        A horizon, count, tolerance or start state out of range (named), or a field
+        given both in its record and as a shortcut.
+    TypeError
+        An unknown keyword.
     RuntimeError
         The trajectory diverged or needed more than ``max_steps`` steps.
 
@@ -948,35 +959,28 @@ def lyapunov_spectrum(system, t_transient=T_TRANSIENT, t_total=T_TOTAL, dt: floa
     >>> r.chaotic, r.converged  # doctest: +SKIP
     (True, True)
     """
-    from brakelib.dynamics import budget
+    import dataclasses
 
     sys_ = as_system(system)
-    method = _method(method, dt)
-    dt = sys_.dt if dt is None else float(dt)
+    solver, kw = take_options("lyapunov_spectrum", options, solver, records={"spectrum": SpectrumOptions()})
+    sp = kw["spectrum"]
     y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
     if y.shape != (sys_.n,):
         raise ValueError(f"y0={y0!r}: must be {sys_.n} numbers ({', '.join(sys_.state_names)})")
-    if method == "rk4":
-        sys_.check_fixed_step(dt)
-    if renorm_interval is None and method != "rk4":
-        renorm_interval = renorm_every * sys_.dt
-    rtol = RTOL if rtol is None else rtol
-    if atol is None:
-        atol = sys_.atol * rtol / sys_.rtol if sys_.rtol > 0 else sys_.atol
     t_tr, t_to = sys_.seconds(t_transient, "t_transient"), sys_.seconds(t_total, "t_total")
-    t_al = None if t_align is None else sys_.seconds(t_align, "t_align")
-    span = t_tr + t_to + _align_time(t_al, t_to)
-    bound = max_steps
-    if bound is None and method != "rk4":
-        bound = budget.adaptive_step_bound(span, sys_.dt, rtol, rtol_ref=INDICATOR_RTOL)
-    settings = dict(dt=dt, method=method, renorm_every=renorm_every, renorm_interval=renorm_interval,
-                    n_blocks=n_blocks, limit=sys_.limit, n_running=n_running, t_align=t_al, n_vectors=n_vectors,
+    t_al = None if sp.t_align is None else sys_.seconds(sp.t_align, "t_align")
+    rs = resolve(solver, sys_, t_tr + t_to + _align_time(t_al, t_to), _SYSTEM_RULES)
+    if rs.method == "rk4":
+        sys_.check_fixed_step(rs.h)
+    if sp.renorm_interval is None and rs.method != "rk4":
+        sp = replace(sp, renorm_interval=sp.renorm_every * sys_.dt)
+    settings = dict(dataclasses.asdict(sp), dt=rs.h, method=rs.method, t_align=t_al, limit=sys_.limit,
                     progress=progress, label=sys_.label)
-    spec = lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=t_tr, t_total=t_to, rtol=rtol,
-                                    atol=atol, max_steps=bound, **settings)
+    spec = lyapunov_spectrum_system(sys_.rhs, sys_.jac, y, sys_.p, t_transient=t_tr, t_total=t_to, rtol=rs.rtol,
+                                    atol=rs.atol, max_steps=rs.max_steps, **settings)
     if not check:
         return spec
-    conv = convergence_check(spec, sys_, settings, max_steps)
+    conv = convergence_check(spec, sys_, settings, solver.max_steps)
     if not conv.converged:
         warnings.warn(f"lyapunov_spectrum({sys_.label}): not converged: {conv.text()}", RuntimeWarning, stacklevel=2)
     return replace(spec, convergence=conv)
@@ -1272,10 +1276,8 @@ def tolerance_scan(system, rtols=(3e-5, 3e-6, 3e-7, 3e-8), t_transient=Periods(2
     return ToleranceScan(rtols=rt, spectra=tuple(spectra), seconds=tuple(secs))
 
 
-def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, n_vectors: int = 1,
-                   rtol: float | None = None, atol: float | None = None, renorm_every: int = 10,
-                   n_blocks: int = 20, n_running: int = 50, t_align=None, y0s=None,
-                   raise_on_divergence: bool = False) -> list:
+def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, y0s=None,
+                   raise_on_divergence: bool = False, solver: SolverOptions | None = None, **options) -> list:
     """Adaptive lambda_1 or spectra of many parameter points of one model, in parallel.
 
     Each point is the single run of :func:`lyapunov_spectrum_system` (the same
@@ -1297,25 +1299,21 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
         Discarded and measured time, s or
         :class:`~brakelib.dynamics.system.Periods` of each point's own time scale;
         default 200 and 1000 periods. ``t_total`` > 0.
-    n_vectors : int
-        Tangent vectors, 1..n: 1 (default) lambda_1 alone, n the spectrum.
-    rtol : float, optional
-        Relative tolerance, default :data:`INDICATOR_RTOL`.
-    atol : float, optional
-        Absolute tolerance; default each system's atol x rtol / its rtol.
-    renorm_every : int
-        Gram-Schmidt every ``renorm_every`` x each point's step (at most half a block).
-    n_blocks : int
-        Blocks of the measured time for the standard errors (>= 2).
-    n_running : int
-        Points of the running estimate.
-    t_align : float or Periods, optional
-        Tangent alignment after the transient, discarded (default
-        :data:`ALIGN_FRACTION` x ``t_total``).
     y0s : sequence of array_like, optional
         One start state per point; default each system's.
     raise_on_divergence : bool
         Raise RuntimeError for a diverged point instead of returning None for it.
+    solver : SolverOptions, optional
+        As in :func:`lyapunov_spectrum`, but rtol default :data:`INDICATOR_RTOL`
+        (atol default each system's atol x rtol / its rtol).
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); ``spectrum`` (a
+        :class:`SpectrumOptions`, default ``n_vectors=1`` and ``n_running=50``) or
+        its fields ``n_vectors`` (1..n: 1 lambda_1 alone, n the spectrum),
+        ``renorm_every`` (Gram-Schmidt every ``renorm_every`` x each point's step, at
+        most half a block), ``renorm_interval``, ``n_blocks`` (>= 2), ``n_running``,
+        ``t_align`` (float or Periods, default :data:`ALIGN_FRACTION` x ``t_total``).
 
     Returns
     -------
@@ -1352,23 +1350,24 @@ def lyapunov_batch(systems, t_transient=Periods(200), t_total=Periods(1000), *, 
     >>> [np.round(r.exponents, 4) for r in lyapunov_batch(grid, 1.0, 20.0)]
     [array([-1.]), array([-0.5])]
     """
+    solver, kw = take_options("lyapunov_batch", options, solver,
+                              records={"spectrum": SpectrumOptions(n_vectors=1, n_running=50)})
+    sp = kw["spectrum"]
     syss = [as_system(s) for s in systems]
     if not syss:
         return []
     s0 = syss[0]
     if any(s.rhs is not s0.rhs or s.jac is not s0.jac for s in syss):
         raise ValueError("lyapunov_batch: every system must share one rhs/jac (one model, many parameters)")
-    m = int(n_vectors)
+    m = int(sp.n_vectors)
     if not 1 <= m <= s0.n:
-        raise ValueError(f"n_vectors={n_vectors!r}: must be in 1..{s0.n}")
-    rt = INDICATOR_RTOL if rtol is None else rtol
-    kw = dict(n_vectors=m, rtol=rt, atol=atol, renorm_every=renorm_every, n_blocks=n_blocks, n_running=n_running,
-              t_align=t_align)
+        raise ValueError(f"n_vectors={sp.n_vectors!r}: must be in 1..{s0.n}")
     for s in syss:  # every point's horizons and tolerances refused before any runs
-        _int.check_tolerances(rt, s.atol * rt / s.rtol if atol is None else float(atol))
+        rt = resolve(solver, s, math.inf, _BATCH_RULES).rtol
         if s.seconds(t_total, "t_total") <= 0:
             raise ValueError(f"t_total={t_total!r}: must be > 0")
         s.seconds(t_transient, "t_transient")
+    kw = dict(solver=replace(solver, rtol=rt), spectrum=replace(sp, n_vectors=m))
 
     def point(i):
         try:
