@@ -29,7 +29,7 @@ from brakelib.dynamics import kernels as _kernels
 from brakelib.model.families import brake_family
 from brakelib.model.friction import dmu_kernel, mu_kernel
 from brakelib.model.params import (I_AL, I_BE, I_CA, I_CB, I_CT, I_DA, I_KA, I_KB, I_KH, I_MA, I_MB, I_MUK,  # noqa: F401
-                                   I_MUS, I_N, I_ST, I_UNI, I_V, I_Z0, NPAR, pack)
+                                   I_MUS, I_N, I_ST, I_UNI, I_V, I_Z0, NPAR, SYSTEM_BUILDER, pack)
 from brakelib.model.presets import Params, preset_default
 
 
@@ -514,3 +514,6 @@ def brake_system(params: Params):
                   state_names=STATE_NAMES,
                   plane_defaults={} if plane is None else {"y_b": plane}, equilibrium=equilibrium(params).y.copy(),
                   label=f"{params.name}, mu_s={params.mu_s}", family=partial(brake_family, params))
+
+
+SYSTEM_BUILDER["brake_system"] = brake_system

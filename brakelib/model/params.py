@@ -17,6 +17,12 @@ from typing import Any
 
 import numpy as np
 
+#: Params -> its System: :func:`brakelib.model.equations.brake_system`, which that module
+#: puts here when it is imported (the package brakelib.model imports it before any
+#: Params can be made), so that this module, which every other module of the model
+#: imports, imports none of them (no import cycle: tests/test_layering.py)
+SYSTEM_BUILDER: dict = {}
+
 __all__ = ["FIELDS", "FieldInfo", "Params", "PressureModel", "DEFAULT_PRESSURE_MODEL", "pack", "NPAR"]
 
 
@@ -247,9 +253,7 @@ class Params:
     def as_system(self):
         """Eqs. (1)-(5) with these parameters as a compiled system for the tools of
         :mod:`brakelib.dynamics` (:func:`brakelib.model.equations.brake_system`)."""
-        from brakelib.model.equations import brake_system
-
-        return brake_system(self)
+        return SYSTEM_BUILDER["brake_system"](self)
 
     def as_dict(self) -> dict[str, Any]:
         """Field name -> value, in Table 1 order (JSON-ready)."""
