@@ -1,10 +1,13 @@
 """One record of the integrator's settings, and the one place they are decided.
 
-Every public function of brakelib that integrates takes ``solver``, a
+The Lyapunov functions (:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`,
+:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum_system`,
+:func:`~brakelib.dynamics.lyapunov.lyapunov_batch`) take ``solver``, a
 :class:`SolverOptions` (method, fixed or first step, tolerances, minimum step, step
-bound; each None for "the default"), and accepts its fields as keyword shortcuts
+bound; each None for "the default"), and accept its fields as keyword shortcuts
 (``rtol=1e-9`` is ``solver=SolverOptions(rtol=1e-9)``), merged by
-:func:`take_options`. :func:`resolve` turns a record into the scalars the compiled
+:func:`take_options`; the other integrating functions still take the fields one by
+one and are to move onto the record the same way. :func:`resolve` turns a record into the scalars the compiled
 kernels get (:class:`ResolvedSolver`): it alone decides RK4 against DOPRI5, the default
 tolerances, the rescaling of the system's absolute tolerance and the minimum step.
 
