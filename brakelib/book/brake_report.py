@@ -12,8 +12,8 @@ then its figures:
 3. the Poincare section on y_b;
 4-5. the periods on the section over mu_s (the bifurcation diagram) and the chaos onset;
 6. the suppression table (Table 2 for this brake);
-7. the branches over mu_s by numerical continuation, with their special points;
-   7b. the Hopf curve and the first cycle curves in (mu_s, p) with their
+7. the branches over mu_s by numerical continuation, with their special points, and
+   (7b) the Hopf curve and the first cycle curves in (mu_s, p) with their
    codimension-two points;
 8. with a scatter file, how often it squeals: the occurrences with 95% Wilson
    intervals, their convergence, the Sobol indices and the robust suppression table.

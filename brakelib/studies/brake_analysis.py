@@ -19,12 +19,12 @@
 7. the suppression table (Table 2 for this brake: the change of each parameter that
    lifts mu_crit to ``target``), by eq. (21) where it gives a mu_crit, else eq. (19);
 8. the branches over mu_s by numerical continuation
-   (:func:`brakelib.dynamics.continuation.analyse`) from each Hopf point;
-8b. the curves in two parameters, mu_s and ``curve_param`` (default the pressure p):
-   the Hopf curve (:func:`brakelib.dynamics.hopf_curve.continue_hopf_curve`) and the
-   curve of the first fold, period doubling and Neimark-Sacker point of the cycles
-   found in 8 (:func:`brakelib.dynamics.cycle_curves.continue_cycle_curve`), each with
-   its codimension-two points;
+   (:func:`brakelib.dynamics.continuation.analyse`) from each Hopf point, and from
+   their points the curves in two parameters, mu_s and ``curve_param`` (default the
+   pressure p): the Hopf curve (:func:`brakelib.dynamics.hopf_curve.continue_hopf_curve`)
+   and the curve of the first fold, period doubling and Neimark-Sacker point of the
+   cycles (:func:`brakelib.dynamics.cycle_curves.continue_cycle_curve`), each with its
+   codimension-two points;
 9. with a scatter, how often it squeals (:func:`brakelib.studies.propensity.propensity`).
 
 Horizons are counted in sprag-mode periods 2 pi sqrt(m_a / k_a)
@@ -347,7 +347,7 @@ def _branches(a: BrakeAnalysis) -> None:
 
 
 def curve_range(params: Params, settings: ReportSettings) -> tuple[float, float]:
-    """The range of the second parameter of the curves in two parameters (analysis 8b).
+    """The range of the second parameter of the curves in two parameters (analysis 8).
 
     Parameters
     ----------
@@ -379,7 +379,8 @@ def curve_range(params: Params, settings: ReportSettings) -> tuple[float, float]
 
 
 def _curves(a: BrakeAnalysis) -> None:
-    """8b: the Hopf curve and the first LPC, PD and NS curves of the cycles found in 8."""
+    """The curves of analysis 8: the Hopf curve and the first LPC, PD and NS curves of the
+    cycles its branches found."""
     name, rng = a.settings.curve_param, a.curve_range
     runs = [("HB", lambda: hopf_curve.continue_hopf_curve(a.params, "mu_s", a.branch_range, name, rng))]
     seen = set()
