@@ -106,14 +106,21 @@ def _stored_jacobian(K, J):
 # return map there, u -> u - 2 pi u^2 + ... (u = xi - b / 2), has |a| = 2 pi.
 
 @njit(cache=True)
-def fold_rhs(y, p, out):
+def _suspension_rhs(y, out, dxi, deta):
+    """The clock on its unit circle, and the stored R = xi + X / 2, Z = eta + Y / 2 of a
+    normal plane whose (xi', eta') are given."""
     X, Yc = y[0], y[1]
-    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
     r2 = X * X + Yc * Yc
     out[0] = -Yc + X * (1 - r2)
     out[1] = X + Yc * (1 - r2)
-    out[2] = p[0] + p[1] * xi - xi * xi + eta + 0.5 * out[0]
-    out[3] = (p[1] - BETA) * eta + 0.5 * out[1]
+    out[2] = dxi + 0.5 * out[0]
+    out[3] = deta + 0.5 * out[1]
+
+
+@njit(cache=True)
+def fold_rhs(y, p, out):
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    _suspension_rhs(y, out, p[0] + p[1] * xi - xi * xi + eta, (p[1] - BETA) * eta)
 
 
 @njit(cache=True)
@@ -205,13 +212,8 @@ def test_lpc_curve_of_the_fold_suspension_is_exact():
 
 @njit(cache=True)
 def cusp_rhs(y, p, out):
-    X, Yc = y[0], y[1]
-    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
-    r2 = X * X + Yc * Yc
-    out[0] = -Yc + X * (1 - r2)
-    out[1] = X + Yc * (1 - r2)
-    out[2] = p[0] + p[1] * xi - xi ** 3 + 0.5 * out[0]
-    out[3] = (p[1] - BETA) * eta + 0.5 * out[1]
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    _suspension_rhs(y, out, p[0] + p[1] * xi - xi ** 3, (p[1] - BETA) * eta)
 
 
 @njit(cache=True)
