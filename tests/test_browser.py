@@ -405,7 +405,8 @@ _PARAMS_JS = """(oid) => {
 }"""
 
 API_TABLES = {
-    "brakelib.dynamics.lyapunov.lyapunov_spectrum": ("system", "t_transient", "rtol", "check"),
+    "brakelib.dynamics.lyapunov.lyapunov_spectrum": ("system", "t_transient", "check", "solver", "**options"),
+    "brakelib.dynamics.solver.SolverOptions": ("method", "dt", "rtol", "atol", "min_step", "max_steps"),
     "brakelib.dynamics.orbits.periodic_orbit": ("system", "guess", "plane", "crossings"),
     "brakelib.dynamics.continuation.continue_equilibria": ("base", "param", "lam_range"),
     "brakelib.studies.maps.lyapunov_map": ("base", "x_name", "rtol", "store"),
