@@ -122,3 +122,21 @@ def test_the_check_catches_an_undocumented_parameter():
     finally:
         del sys.modules["brakelib_doc_probe"]
     assert "PR01" in codes
+
+
+def test_no_docstring_shows_a_traceback():
+    """The API page renders every docstring, and the browser test fails a page that shows
+    a Python traceback: a doctest of an error prints the message (try/except), not the
+    traceback."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "brakelib"
+    found = []
+    for f in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef)):
+                doc = ast.get_docstring(node) or ""
+                if "Traceback (most recent call last)" in doc:
+                    found.append(f"{f.relative_to(root.parent)}:{getattr(node, 'name', '<module>')}")
+    assert not found, f"docstrings that show a traceback on the API page: {found}"

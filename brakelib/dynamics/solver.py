@@ -80,10 +80,11 @@ class SolverOptions:
     --------
     >>> SolverOptions(rtol=1e-9).rtol
     1e-09
-    >>> SolverOptions(rtol=2.0)
-    Traceback (most recent call last):
-    ...
-    ValueError: rtol=2.0: must be in [1e-15, 1)
+    >>> try:
+    ...     SolverOptions(rtol=2.0)
+    ... except ValueError as e:
+    ...     print(e)
+    rtol=2.0: must be in [1e-15, 1)
     """
 
     method: str | None = None
@@ -346,14 +347,13 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
     >>> s, rest = take_options("f", {"rtol": 1e-8, "label": "x"}, plain={"label": "system"})
     >>> s.rtol, rest
     (1e-08, {'label': 'x'})
-    >>> take_options("f", {"rtol": 1e-8}, SolverOptions(rtol=1e-9))
-    Traceback (most recent call last):
-    ...
-    ValueError: f(): rtol= given both in the SolverOptions and as a keyword; give it once
-    >>> take_options("f", {"rtl": 1e-8})
-    Traceback (most recent call last):
-    ...
-    TypeError: f() got an unexpected keyword argument 'rtl'
+    >>> for bad in ({"rtol": 1e-8}, {"rtl": 1e-8}):
+    ...     try:
+    ...         take_options("f", bad, SolverOptions(rtol=1e-9))
+    ...     except (TypeError, ValueError) as e:
+    ...         print(type(e).__name__, e)
+    ValueError f(): rtol= given both in the SolverOptions and as a keyword; give it once
+    TypeError f() got an unexpected keyword argument 'rtl'
     """
     left = dict(options)
     groups = {"solver": (SolverOptions, solver, SolverOptions())}
