@@ -101,3 +101,12 @@ def test_the_record_and_the_shortcuts_give_the_same_spectrum():
     assert np.array_equal(a.exponents, b.exponents) and a.steps == b.steps and a.atol == s.atol * 1e-8 / s.rtol
     with pytest.raises(ValueError, match="rtol= given both"):
         L.lyapunov_spectrum(s, 5.0, 20.0, rtol=1e-8, solver=SolverOptions(rtol=1e-9))
+
+
+def test_a_solver_field_the_function_does_not_use_is_an_unknown_keyword():
+    s, _ = take_options("f", {"rtol": 1e-8}, solver_fields=("rtol",))
+    assert s.rtol == 1e-8
+    with pytest.raises(TypeError, match=r"f\(\) got an unexpected keyword argument 'max_steps'"):
+        take_options("f", {"max_steps": 10}, solver_fields=("rtol",))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'dt'"):
+        take_options("f", {}, SolverOptions(dt=0.1), solver_fields=())

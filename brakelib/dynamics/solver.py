@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
@@ -301,7 +301,8 @@ def _merge(where: str, cls, given, base, shortcuts: Mapping[str, Any]):
 
 
 def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions | None = None, *,
-                 records: Mapping[str, Any] | None = None, plain: Mapping[str, Any] | None = None):
+                 records: Mapping[str, Any] | None = None, plain: Mapping[str, Any] | None = None,
+                 solver_fields: Iterable[str] | None = None):
     """A function's ``solver`` record and its other records, merged with the keyword
     shortcuts in ``options`` (the function's ``**options``): the one helper every
     integrating function uses.
@@ -321,6 +322,9 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
         given by that name in ``options``, its fields as shortcuts.
     plain : mapping, optional
         Other accepted keywords -> their defaults.
+    solver_fields : iterable of str, optional
+        The :class:`SolverOptions` fields the function uses (None: all); another
+        one set, in the record or as a shortcut, is an unknown keyword.
 
     Returns
     -------
@@ -332,7 +336,8 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
     Raises
     ------
     TypeError
-        A keyword none of these accepts (named), or a record of the wrong type.
+        A keyword none of these accepts (named; a solver field outside
+        ``solver_fields`` too), or a record of the wrong type.
     ValueError
         A field given both in its record (differing from the field's default) and
         as a shortcut.
@@ -366,6 +371,9 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
         rest[name] = _merge(where, cls, given, base, {k: v for k, v in shortcuts.items() if v is not None})
     for name, default in (plain or {}).items():
         rest[name] = left.pop(name, default)
+    if solver_fields is not None:
+        left.update({f.name: getattr(rest["solver"], f.name) for f in fields(SolverOptions)
+                     if f.name not in solver_fields and getattr(rest["solver"], f.name) is not None})
     if left:
         raise TypeError(f"{where}() got an unexpected keyword argument {sorted(left)[0]!r}")
     return rest.pop("solver"), rest
