@@ -16,13 +16,11 @@ MAX_PARAMS = 8
 #: settings (method, dt, rtol, atol) and the horizons one by one
 OVER_PARAMS = {
     "dynamics/bifurcation.py:bifurcation_diagram": 19,
-    "dynamics/poincare.py:poincare_section_system": 18,
     "studies/propensity.py:propensity": 17,
     "studies/maps.py:lyapunov_map": 17,
     "dynamics/bifurcation.py:bifurcation_point": 17,
     "dynamics/onset.py:chaos_onset": 16,
     "model/sound.py:squeal_audio": 13,
-    "dynamics/poincare.py:poincare_section": 13,
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
     "studies/chaos.py:chaos_outcomes": 12,
     "dynamics/store.py:sweep_to_store": 12,

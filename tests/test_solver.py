@@ -110,3 +110,16 @@ def test_a_solver_field_the_function_does_not_use_is_an_unknown_keyword():
         take_options("f", {"max_steps": 10}, solver_fields=("rtol",))
     with pytest.raises(TypeError, match="unexpected keyword argument 'dt'"):
         take_options("f", {}, SolverOptions(dt=0.1), solver_fields=())
+
+
+def test_the_sections_take_the_record_and_its_shortcuts_alike():
+    from brakelib.dynamics.poincare import poincare_section, poincare_section_system
+
+    s = systems.stuart_landau_system()
+    a = poincare_section(s, "y", 0.0, t_transient=20.0, n_points=5, rtol=1e-8)
+    b = poincare_section(s, "y", 0.0, t_transient=20.0, n_points=5, solver=SolverOptions(rtol=1e-8))
+    assert np.array_equal(a.points, b.points) and a.steps == b.steps
+    c = poincare_section_system(s.rhs, s.jac, s.y0, s.p, index=1, value=0.0, n_points=3, t_total=30.0)
+    assert c.method == "dopri5" and len(c) == 3
+    with pytest.raises(TypeError, match="unexpected keyword argument 'n_point'"):
+        poincare_section(s, "y", 0.0, n_point=5)

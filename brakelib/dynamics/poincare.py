@@ -14,14 +14,15 @@ points have the plane coordinate set to exactly ``value``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
-from brakelib.dynamics.system import Periods, as_system
+from brakelib.dynamics.solver import SolverDefaults, SolverOptions, resolve, take_options
+from brakelib.dynamics.system import Periods, System, as_system
 
 __all__ = ["PoincareSection", "poincare_section", "poincare_section_system", "poincare_kernel", "default_plane_value"]
 
@@ -122,69 +123,20 @@ class PoincareSection:
         return self.points.shape[0]
 
 
-def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direction: int = 1,
-                            t_transient: float = 0.0, n_points: int | None = None, t_total: float | None = None,
-                            dt: float | None = None, method: str | None = None, rtol: float = 1e-9,
-                            atol: float = 1e-12, limit: float = math.inf, plane_name: str | None = None,
-                            label: str = "system", max_steps: int | None = None) -> PoincareSection:
-    """Poincare section of any compiled system (see :func:`poincare_section`).
+#: the section engine's solver defaults: rtol 1e-9, atol 1e-12 as given, the first step
+#: estimated over the horizon, the minimum step 1e-14 x max(horizon, 1)
+_ENGINE_RULES = SolverDefaults(rtol=1e-9, scale_atol=False, first_step="estimate", hmin_floor=1.0)
+_ENGINE_ATOL = 1e-12
+_ENGINE_PLAIN = {"direction": 1, "t_transient": 0.0, "n_points": None, "t_total": None, "limit": math.inf,
+                 "plane_name": None, "label": "system"}
+#: :func:`poincare_section`'s: the system's rtol and atol (not rescaled), first step its
+#: dt, adaptive runs bounded by budget.adaptive_step_bound at the system's rtol
+_SECTION_RULES = SolverDefaults(scale_atol=False, step_bound=True)
 
-    ``method`` defaults to "rk4" when ``dt`` is given, else "dopri5" (``dt`` then is
-    the first trial step).
 
-    Parameters
-    ----------
-    rhs, jac : callable
-        Compiled ``rhs(y, p, out)`` and ``jac(y, p, J)`` (:mod:`brakelib.dynamics.system`).
-    y0 : array_like, shape (n,)
-        Start state.
-    p : array_like
-        The float64 parameter vector.
-    index : int
-        The plane coordinate, 0..n-1.
-    value : float
-        The plane's value (finite), in that coordinate's unit.
-    direction : {1, -1, 0}
-        +1 increasing, -1 decreasing, 0 both.
-    t_transient : float
-        Discarded time, >= 0, in the system's time unit (s).
-    n_points : int, optional
-        Crossings to collect (>= 1).
-    t_total : float, optional
-        Time after the transient at which to stop, > 0 (s); at least one of
-        ``n_points`` and ``t_total`` is required. With ``t_total`` alone at most
-        min(t_total / dt / 2 + 16, :data:`MAX_POINTS`) crossings are stored.
-    dt : float, optional
-        RK4 fixed step or DOPRI5 first trial step, s (default :func:`brakelib.dynamics.integrate.initial_step`).
-    method : {"dopri5", "rk4"}, optional
-        Integrator.
-    rtol, atol : float
-        Adaptive tolerances.
-    limit : float
-        Blow-up bound on |y|.
-    plane_name : str, optional
-        Name of the plane in the result (default "z[index]").
-    label : str
-        How error messages name the system.
-    max_steps : int, optional
-        Bound on integrator steps (default :data:`brakelib.dynamics.budget.MAX_STEPS`).
-
-    Returns
-    -------
-    PoincareSection
-        The crossings, their times and the settings (see :func:`poincare_section`).
-
-    Raises
-    ------
-    ValueError
-        A bad direction, index, value, count, horizon, step or tolerance (named).
-    RuntimeError
-        Divergence, step underflow or the step bound.
-    """
-    from brakelib.dynamics import budget
-
-    y = np.array(y0, dtype=float).ravel()
-    n = y.size
+def _check_section(n: int, index: int, value: float, kw: dict) -> None:
+    """The section engine's plane, count and horizons, each refused by name."""
+    direction, n_points, t_total, t_transient = kw["direction"], kw["n_points"], kw["t_total"], kw["t_transient"]
     if direction not in (-1, 0, 1):
         raise ValueError(f"direction={direction!r}: must be +1, -1 or 0 (both)")
     if not 0 <= index < n:
@@ -199,36 +151,87 @@ def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, direct
         raise ValueError(f"t_total={t_total!r}: must be finite and > 0")
     if not (t_transient >= 0 and math.isfinite(t_transient)):
         raise ValueError(f"t_transient={t_transient!r}: must be finite and >= 0")
-    method = "rk4" if (method is None and dt is not None) else (method or "dopri5")
-    code = _int.method_code(method)
-    _int.check_tolerances(rtol, atol)
+
+
+def poincare_section_system(rhs, jac, y0, p, *, index: int, value: float, solver: SolverOptions | None = None,
+                            **options) -> PoincareSection:
+    """Poincare section of any compiled system (see :func:`poincare_section`).
+
+    Parameters
+    ----------
+    rhs, jac : callable
+        Compiled ``rhs(y, p, out)`` and ``jac(y, p, J)`` (:mod:`brakelib.dynamics.system`).
+    y0 : array_like, shape (n,)
+        Start state.
+    p : array_like
+        The float64 parameter vector.
+    index : int
+        The plane coordinate, 0..n-1.
+    value : float
+        The plane's value (finite), in that coordinate's unit.
+    solver : SolverOptions, optional
+        Default "rk4" when ``dt`` is given, else "dopri5" (``dt`` then is the first
+        trial step, default :func:`brakelib.dynamics.integrate.initial_step`); rtol
+        default 1e-9, atol 1e-12; minimum step 1e-14 x max(horizon, 1); ``max_steps``
+        default :data:`brakelib.dynamics.budget.MAX_STEPS`.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); and ``direction`` ({1, -1, 0}: +1
+        increasing, -1 decreasing, 0 both; default 1), ``t_transient`` (discarded
+        time, >= 0, s; default 0), ``n_points`` (crossings to collect, >= 1),
+        ``t_total`` (time after the transient at which to stop, > 0, s; at least one
+        of ``n_points`` and ``t_total`` is required; with ``t_total`` alone at most
+        min(t_total / dt / 2 + 16, :data:`MAX_POINTS`) crossings are stored),
+        ``limit`` (blow-up bound on |y|, default inf), ``plane_name`` (the plane's
+        name in the result, default "z[index]"), ``label`` (how error messages name
+        the system).
+
+    Returns
+    -------
+    PoincareSection
+        The crossings, their times and the settings (see :func:`poincare_section`).
+
+    Raises
+    ------
+    ValueError
+        A bad direction, index, value, count, horizon, step or tolerance (named), or
+        a field given both in ``solver`` and as a shortcut.
+    TypeError
+        An unknown keyword.
+    RuntimeError
+        Divergence, step underflow or the step bound.
+    """
+    from brakelib.dynamics import budget
+
+    solver, kw = take_options("poincare_section_system", options, solver, plain=_ENGINE_PLAIN)
+    y = np.array(y0, dtype=float).ravel()
+    n = y.size
+    _check_section(n, index, value, kw)
+    n_points, t_total, t_transient = kw["n_points"], kw["t_total"], kw["t_transient"]
     t_max = t_transient + (t_total if t_total is not None else math.inf)
     pa = np.ascontiguousarray(p, dtype=float)
     t_ref = t_max if math.isfinite(t_max) else max(t_transient, 1.0)
-    if dt is None:
-        dt = _int.initial_step(rhs, y, pa, t_ref, rtol, atol)
-    dt = float(dt)
-    budget.check_step(dt, t_ref)
-    if code == _int.RK4 and math.isfinite(t_max):
-        budget.check_steps(t_max, dt, name="t_transient + t_total")
+    rs = resolve(solver, System(rhs=rhs, jac=jac, p=pa, y0=y, dt=math.nan, atol=_ENGINE_ATOL), t_ref, _ENGINE_RULES)
+    budget.check_step(rs.h, t_ref)
+    if rs.code == _int.RK4 and math.isfinite(t_max):
+        budget.check_steps(t_max, rs.h, name="t_transient + t_total")
     if n_points is None:
-        cap = int(min(t_total / dt / 2 + 16, MAX_POINTS))
+        cap = int(min(t_total / rs.h / 2 + 16, MAX_POINTS))
     else:
         cap = budget.check_samples(int(n_points), n, name="n_points")
     ws, J = _int.new_workspace(n, 0)
     pts = np.empty((cap, n))
     ts = np.empty(cap)
-    hmin = 1e-14 * max(t_ref, 1.0)
     kern = _kernels.kernel("poincare", poincare_kernel, rhs, jac, n)
-    status, npts, t_end, steps = kern(y, pa, dt, code, float(rtol), float(atol), hmin, float(limit),
-                                      float(t_transient), float(t_max), int(index), float(value), int(direction),
-                                      budget.MAX_STEPS if max_steps is None else int(max_steps), pts, ts, ws, J)
+    status, npts, t_end, steps = kern(y, pa, *rs.kernel_args(), float(kw["limit"]), float(t_transient),
+                                      float(t_max), int(index), float(value), int(kw["direction"]), rs.max_steps,
+                                      pts, ts, ws, J)
     if status != _int.OK:
-        raise RuntimeError(f"poincare_section({label}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
+        raise RuntimeError(f"poincare_section({kw['label']}): {_int.STATUS_MESSAGES[status]} (t = {t_end:.6g})")
     return PoincareSection(points=pts[:npts].copy(), times=ts[:npts].copy(), index=int(index),
-                           plane=plane_name or f"z[{index}]", value=float(value), direction=int(direction),
-                           t_transient=float(t_transient), t_end=float(t_end), dt=float(dt), method=method,
-                           steps=int(steps), final_state=y.copy())
+                           plane=kw["plane_name"] or f"z[{index}]", value=float(value),
+                           direction=int(kw["direction"]), t_transient=float(t_transient), t_end=float(t_end),
+                           dt=rs.h, method=rs.method, steps=int(steps), final_state=y.copy())
 
 
 def default_plane_value(system, plane="y_b") -> float:
@@ -263,9 +266,8 @@ def default_plane_value(system, plane="y_b") -> float:
 
 
 def poincare_section(system, plane="y_b", value: float | None = None, direction: int = 1, *,
-                     t_transient=Periods(200), n_points: int | None = 200, t_total=None,
-                     dt: float | None = None, method: str | None = None, y0=None, rtol: float | None = None,
-                     atol: float | None = None, max_steps: int | None = None) -> PoincareSection:
+                     t_transient=Periods(200), n_points: int | None = 200, solver: SolverOptions | None = None,
+                     **options) -> PoincareSection:
     """Poincare section of ``system`` on the plane ``plane`` = ``value`` (section 3).
 
     After the transient, collects the crossings of the plane in ``direction``, each
@@ -294,22 +296,17 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
         brake's squeal period); default 200 periods.
     n_points : int or None
         Crossings to collect (>= 1); None: all crossings in ``t_total``.
-    t_total : float or Periods, optional
-        Time after the transient at which to stop, s or Periods; required when
-        ``n_points`` is None.
-    dt : float, optional
-        RK4: the fixed step, s (selects ``method="rk4"``); DOPRI5: the first trial
-        step. Default the system's step.
-    method : {"dopri5", "rk4"}, optional
-        Default "dopri5" (adaptive) unless ``dt`` is given.
-    y0 : array_like, optional
-        Start state; default the system's.
-    rtol, atol : float, optional
-        Adaptive tolerances; default the system's.
-    max_steps : int, optional
-        Bound on integrator steps (default for an adaptive run with a horizon
+    solver : SolverOptions, optional
+        Default "dopri5" (adaptive) unless ``dt`` (RK4: the fixed step, s) is given;
+        DOPRI5's first trial step default the system's step; rtol and atol default
+        the system's (atol not rescaled); ``max_steps`` default for an adaptive run
         :func:`brakelib.dynamics.budget.adaptive_step_bound` of t_transient +
-        t_total, else :data:`brakelib.dynamics.budget.MAX_STEPS`).
+        t_total, else :data:`brakelib.dynamics.budget.MAX_STEPS`.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); and ``t_total`` (float or Periods:
+        time after the transient at which to stop, s or Periods; required when
+        ``n_points`` is None), ``y0`` (start state; default the system's).
 
     Returns
     -------
@@ -323,7 +320,10 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
     ------
     ValueError
         An unknown plane, no plane value, a bad direction, neither ``n_points`` nor
-        ``t_total``, a horizon, step or tolerance out of range (the message names it).
+        ``t_total``, a horizon, step or tolerance out of range (the message names it),
+        or a field given both in ``solver`` and as a shortcut.
+    TypeError
+        An unknown keyword.
     RuntimeError
         The trajectory diverged, the adaptive step underflowed, or ``max_steps`` was
         reached.
@@ -345,26 +345,20 @@ def poincare_section(system, plane="y_b", value: float | None = None, direction:
     >>> len(sec), np.round(sec.points[:, 0], 4), np.round(np.diff(sec.times), 4)
     (5, array([1., 1., 1., 1., 1.]), array([2.5133, 2.5133, 2.5133, 2.5133]))
     """
-    from brakelib.dynamics import budget
-
+    solver, kw = take_options("poincare_section", options, solver, plain={"t_total": None, "y0": None})
     sys_ = as_system(system)
     k, name = sys_.plane_index(plane)
     value = default_plane_value(sys_, name) if value is None else value
-    method = "rk4" if (method is None and dt is not None) else (method or "dopri5")
-    dt = sys_.dt if dt is None else float(dt)
-    if method == "rk4":
-        sys_.check_fixed_step(dt)
-    y = np.array(sys_.y0 if y0 is None else y0, dtype=float)
-    t_transient = sys_.seconds(t_transient, "t_transient")
+    y = np.array(sys_.y0 if kw["y0"] is None else kw["y0"], dtype=float)
+    t_transient, t_total = sys_.seconds(t_transient, "t_transient"), kw["t_total"]
     if t_total is None and n_points is not None:
         t_total = 20.0 * sys_.time_scale * int(n_points)
     elif t_total is not None:
         t_total = sys_.seconds(t_total, "t_total")
-    rtol = sys_.rtol if rtol is None else rtol
-    if max_steps is None and method != "rk4" and t_total is not None:
-        max_steps = budget.adaptive_step_bound(t_transient + t_total, sys_.dt, rtol, rtol_ref=sys_.rtol)
+    rs = resolve(solver, sys_, t_transient + (math.inf if t_total is None else t_total), _SECTION_RULES)
+    if rs.method == "rk4":
+        sys_.check_fixed_step(rs.h)
     return poincare_section_system(sys_.rhs, sys_.jac, y, sys_.p, index=k, value=float(value),
-                                   direction=direction, t_transient=t_transient, n_points=n_points,
-                                   t_total=t_total, dt=dt, method=method, rtol=rtol,
-                                   atol=sys_.atol if atol is None else atol, limit=sys_.limit, plane_name=name,
-                                   label=sys_.label, max_steps=max_steps)
+                                   solver=replace(rs.options(), min_step=solver.min_step), direction=direction,
+                                   t_transient=t_transient, n_points=n_points, t_total=t_total, limit=sys_.limit,
+                                   plane_name=name, label=sys_.label)
