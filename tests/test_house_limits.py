@@ -20,7 +20,6 @@ OVER_PARAMS = {
     "studies/maps.py:lyapunov_map": 17,
     "dynamics/bifurcation.py:bifurcation_point": 17,
     "dynamics/onset.py:chaos_onset": 16,
-    "model/sound.py:squeal_audio": 13,
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
     "studies/chaos.py:chaos_outcomes": 12,
     "dynamics/store.py:sweep_to_store": 12,
@@ -29,7 +28,6 @@ OVER_PARAMS = {
     "dynamics/sweep.py:sweep": 11,
     "dynamics/orbits.py:orbit_from_simulation": 11,
     "design/suppression.py:suppression_table": 11,
-    "model/equations.py:simulate": 10,
     "dynamics/orbits.py:section_flow": 10,
     "dynamics/normal_forms.py:map_normal_form": 10,
     "dynamics/integrate.py:flow_and_monodromy": 10,

@@ -123,3 +123,11 @@ def test_the_sections_take_the_record_and_its_shortcuts_alike():
     assert c.method == "dopri5" and len(c) == 3
     with pytest.raises(TypeError, match="unexpected keyword argument 'n_point'"):
         poincare_section(s, "y", 0.0, n_point=5)
+
+
+def test_simulate_has_no_step_bound():
+    import brakelib
+    from brakelib.model.equations import simulate
+
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_steps'"):
+        simulate(brakelib.fundamental(), 1.0, max_steps=10)

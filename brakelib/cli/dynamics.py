@@ -249,11 +249,9 @@ def _squeal_wav(args, prm, dt: float, plan: tuple[int, float, float]) -> dict:
     rate, factor, seconds = plan
     tol = {}
     if args.method == "dopri5":  # the run's tolerances (simulate's defaults), so the sound is the run's trajectory
-        import inspect
+        from brakelib.model.equations import SIMULATE_ATOL, SIMULATE_RTOL
 
-        from brakelib.model.equations import simulate
-
-        tol = {k: inspect.signature(simulate).parameters[k].default for k in ("rtol", "atol")}
+        tol = {"rtol": SIMULATE_RTOL, "atol": SIMULATE_ATOL}
     try:
         snd = _run(squeal_audio, prm, seconds, sample_rate=rate, transpose=factor, t_transient=args.t_transient,
                    method=args.method, dt=dt, fade=min(0.01, seconds / 4), **tol)

@@ -26,6 +26,8 @@ from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
+from brakelib.dynamics.solver import SolverDefaults, SolverOptions, resolve, take_options
+from brakelib.dynamics.system import System
 from brakelib.model.families import brake_family
 from brakelib.model.friction import dmu_kernel, mu_kernel
 from brakelib.model.params import (I_AL, I_BE, I_CA, I_CB, I_CT, I_DA, I_KA, I_KB, I_KH, I_MA, I_MB, I_MUK,  # noqa: F401
@@ -36,7 +38,7 @@ from brakelib.model.presets import Params, preset_default
 __all__ = ["pack", "rhs", "jac", "equilibrium", "Equilibrium", "linearise", "Linearisation",
            "simulate", "Simulation", "sliding_ratio", "contact_force", "friction_coefficient",
            "initial_state", "blowup_limit", "BLOWUP_FACTOR", "state_scale", "NSTATE", "squeal_period", "default_atol",
-           "RTOL"]
+           "RTOL", "SIMULATE_RTOL", "SIMULATE_ATOL", "SIMULATE_FIELDS"]
 
 NSTATE = 4
 
@@ -379,9 +381,19 @@ class Simulation:
         return self.y[:, 2]
 
 
-def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, method: str = "rk4",
-             rtol: float = 1e-8, atol: float = 1e-12, n_out: int = 4001, t_transient: float = 0.0,
-             t_out=None) -> Simulation:
+#: :func:`simulate`'s default tolerances (DOPRI5; atol in state units, not rescaled)
+SIMULATE_RTOL = 1e-8
+SIMULATE_ATOL = 1e-12
+#: the :class:`~brakelib.dynamics.solver.SolverOptions` fields simulate takes (the
+#: sampled run has no step bound)
+SIMULATE_FIELDS = ("method", "dt", "rtol", "atol", "min_step")
+#: simulate's solver defaults: RK4 unless a method is given, rtol and atol as above (the
+#: bare System it resolves against carries the atol), minimum step 1e-14 t_end
+_SIMULATE_RULES = SolverDefaults(method="rk4", rtol=SIMULATE_RTOL, scale_atol=False)
+
+
+def simulate(params: Params, t_end: float, *, y0=None, n_out: int = 4001, t_transient: float = 0.0, t_out=None,
+             solver: SolverOptions | None = None, **options) -> Simulation:
     """Integrate eqs. (1)-(5) from ``y0`` (default :func:`initial_state`) to ``t_end`` (s).
 
     Samples at ``n_out`` evenly spaced times in [t_transient, t_end] (or at the
@@ -397,19 +409,21 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
         End time, > 0, s.
     y0 : array_like, optional
         Start state (y_a, y_b in m, v_a, v_b in m/s); default :func:`initial_state`.
-    dt : float, optional
-        RK4: the fixed step; DOPRI5: the first trial step; s. Default
-        :func:`default_dt`.
-    method : {"rk4", "dopri5"}
-        Fixed-step RK4 or the adaptive pair (tolerances ``rtol``/``atol``).
-    rtol, atol : float
-        Adaptive tolerances (DOPRI5 only; atol in state units).
     n_out : int
         Number of evenly spaced samples (ignored with ``t_out``).
     t_transient : float
         Start of the sampled window and of the diagnostics, 0 <= t_transient < t_end, s.
     t_out : array_like, optional
         Increasing sample times >= 0, s, ending in [t_transient, t_end].
+    solver : SolverOptions, optional
+        Method default "rk4" (fixed step) or "dopri5" (the adaptive pair); ``dt``
+        the RK4 step or DOPRI5's first trial step, s, default :func:`default_dt`;
+        rtol default :data:`SIMULATE_RTOL` and atol :data:`SIMULATE_ATOL` (state
+        units; DOPRI5 only); minimum step default 1e-14 ``t_end``; no step bound
+        (``max_steps`` is an unknown keyword).
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step`` (fields of
+        ``solver``).
 
     Returns
     -------
@@ -421,7 +435,10 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
     Raises
     ------
     ValueError
-        A bad ``t_end``, ``t_transient``, ``y0``, ``t_out``, step or method.
+        A bad ``t_end``, ``t_transient``, ``y0``, ``t_out``, step, tolerance or
+        method, or a field given both in ``solver`` and as a shortcut.
+    TypeError
+        An unknown keyword (``max_steps`` too).
     RuntimeError
         The integration diverged or the adaptive step underflowed.
 
@@ -436,20 +453,22 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
     >>> sim.y.shape, sim.method, float(sim.t[-1])
     ((11, 4), 'rk4', 1.0)
     """
+    solver, _ = take_options("simulate", options, solver, solver_fields=SIMULATE_FIELDS)
     if not (math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end={t_end!r}: must be > 0 (s)")
     if not 0 <= t_transient < t_end:
         raise ValueError(f"t_transient={t_transient!r}: must satisfy 0 <= t_transient < t_end")
     from brakelib.dynamics import budget
 
-    code = _int.method_code(method)
-    dt = default_dt(params) if dt is None else float(dt)
-    budget.check_step(dt, t_end)
-    if code == _int.RK4:
-        budget.check_steps(t_end, dt, name="t_end")
     y = initial_state(params) if y0 is None else np.array(y0, dtype=float)
     if y.shape != (NSTATE,) or not np.all(np.isfinite(y)):
         raise ValueError(f"y0={y0!r}: must be 4 finite numbers (y_a, y_b, v_a, v_b)")
+    p = pack(params)
+    rs = resolve(solver, System(rhs=rhs, jac=jac, p=p, y0=y, dt=default_dt(params), atol=SIMULATE_ATOL),
+                 t_end, _SIMULATE_RULES)
+    budget.check_step(rs.h, t_end)
+    if rs.code == _int.RK4:
+        budget.check_steps(t_end, rs.h, name="t_end")
     if t_out is None:
         t_out = np.linspace(t_transient, t_end, int(n_out))
     else:
@@ -458,12 +477,11 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
             raise ValueError("t_out must be increasing times >= 0")
         if t_out[-1] > t_end or t_out[-1] < t_transient:
             raise ValueError(f"t_out must end in [t_transient, t_end] = [{t_transient}, {t_end}] s")
-    p = pack(params)
     ws, J = _int.new_workspace(NSTATE, 0)
     Y = np.empty((t_out.size, NSTATE))
     # the disk-cached kernel that brakelib.model.compiled registers for rhs/jac
     kern = _kernels.kernel("sampled", _int.sampled_kernel, rhs, jac, NSTATE)
-    status, steps = kern(0, y, p, dt, code, rtol, atol, 1e-14 * t_end, blowup_limit(params), t_out, Y, ws, J)
+    status, steps = kern(0, y, p, *rs.kernel_args(), blowup_limit(params), t_out, Y, ws, J)
     if status != _int.OK:
         raise RuntimeError(f"simulate({params.name}, mu_s={params.mu_s}): {_int.STATUS_MESSAGES[status]}")
     zeta = sliding_ratio(params, Y[:, 2])
@@ -471,7 +489,7 @@ def simulate(params: Params, t_end: float, *, y0=None, dt: float | None = None, 
     sel = t_out >= t_transient
     return Simulation(
         t=t_out, y=Y, zeta=zeta, mu=friction_coefficient(params, Y[:, 2]), contact_force=fc, steps=int(steps),
-        method=method, dt=dt, params=params, min_contact_force=float(fc[sel].min()),
+        method=rs.method, dt=rs.h, params=params, min_contact_force=float(fc[sel].min()),
         tensile_fraction=float(np.mean(fc[sel] < 0)), negative_sliding_fraction=float(np.mean(zeta[sel] < 0)),
     )
 
@@ -505,8 +523,6 @@ def brake_system(params: Params):
     ValueError
         As :func:`equilibrium`.
     """
-    from brakelib.dynamics.system import System
-
     plane = preset_default(params, "plane_y_b")
     return System(rhs=rhs, jac=jac, p=pack(params), y0=initial_state(params), dt=default_dt(params),
                   time_scale=squeal_period(params), rtol=RTOL, atol=default_atol(params),

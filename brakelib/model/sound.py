@@ -29,11 +29,12 @@ tolerance rtol = 1e-6 the sample error is about 120 dB below the signal, under
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from brakelib.dynamics import audio as _audio
+from brakelib.dynamics.solver import SolverOptions, take_options
 from brakelib.model.params import Params
 
 __all__ = ["SquealAudio", "squeal_audio", "auto_transpose", "in_j2521_band", "J2521_BAND", "J2521_NOTE",
@@ -156,19 +157,18 @@ def _check_transpose(transpose) -> float:
     return transpose
 
 
-def _radiating_signal(params: Params, quantity: str, t_out, t0: float, solver: dict) -> np.ndarray:
+def _radiating_signal(params: Params, quantity: str, t_out, t0: float, solver: SolverOptions, y0) -> np.ndarray:
     """``quantity`` of the simulated brake at the sample times ``t_out`` (model time, s),
-    checked finite and audible; ``solver``: y0, dt, method, rtol, atol of
-    :func:`~brakelib.model.equations.simulate` (None: the brake's defaults)."""
+    checked finite and audible; ``solver`` (its method set) and ``y0`` go to
+    :func:`~brakelib.model.equations.simulate`, an adaptive run at the brake's
+    tolerances where ``solver`` leaves them None."""
     from brakelib.model.equations import RTOL, default_atol, simulate, squeal_period
 
-    kw = {}
-    if solver["method"] == "dopri5":
-        rtol = RTOL if solver["rtol"] is None else solver["rtol"]
-        kw = {"rtol": rtol, "atol": default_atol(params, rtol) if solver["atol"] is None else solver["atol"]}
+    if solver.method == "dopri5":
+        rtol = RTOL if solver.rtol is None else solver.rtol
+        solver = replace(solver, rtol=rtol, atol=default_atol(params, rtol) if solver.atol is None else solver.atol)
     try:
-        sim = simulate(params, float(t_out[-1]), y0=solver["y0"], dt=solver["dt"], method=solver["method"],
-                       t_out=t_out, t_transient=t0, **kw)
+        sim = simulate(params, float(t_out[-1]), y0=y0, t_out=t_out, t_transient=t0, solver=solver)
     except RuntimeError as e:
         raise ValueError(f"the simulation did not stay finite, no sound can be made: {e}") from None
     index, unit, _ = QUANTITIES[quantity]
@@ -185,9 +185,8 @@ def _radiating_signal(params: Params, quantity: str, t_out, t0: float, solver: d
 
 
 def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, transpose: float | None = None,
-                 quantity: str = "v_b", t_transient=None, fade: float = 0.01, gain="peak", method: str = "dopri5",
-                 dt: float | None = None, rtol: float | None = None, atol: float | None = None,
-                 y0=None) -> SquealAudio:
+                 quantity: str = "v_b", t_transient=None, solver: SolverOptions | None = None,
+                 **options) -> SquealAudio:
     """The squeal of the brake ``params`` as ``duration`` seconds of sound.
 
     ``transpose`` (default :func:`auto_transpose` of the brake's linear squeal
@@ -200,21 +199,58 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     ``"v_b"`` by default (module docstring: why); ``gain`` "peak" normalises the
     faded sound to 0.9 of full scale, a number fixes full scale in the quantity's
     unit; ``fade`` s of raised-cosine fade at each end. The trajectory is
-    :func:`~brakelib.model.equations.simulate` with ``method`` (default adaptive
-    "dopri5" at the brake's tolerances :data:`~brakelib.model.equations.RTOL` and
+    :func:`~brakelib.model.equations.simulate` with the ``solver`` record (a
+    :class:`~brakelib.dynamics.solver.SolverOptions`: default adaptive "dopri5" at
+    the brake's tolerances :data:`~brakelib.model.equations.RTOL` and
     :func:`~brakelib.model.equations.default_atol`; "rk4" with step ``dt``) from
     ``y0`` (default Table 1's start), sampled at the sound's sample times.
 
-    Raises ValueError naming the input for: ``sample_rate`` outside [8000, 192000]
-    Hz, ``duration`` <= 0 or above 60 s of sound, ``transpose`` <= 0, an unknown
-    ``quantity``, a bad ``fade`` or ``gain``, a divergent or non-finite simulation,
-    and a silent brake (the quantity below :data:`SILENCE` V after the transient:
-    the brake does not squeal at these parameters).
+    Parameters
+    ----------
+    params : Params
+        The brake.
+    duration : float
+        Seconds of sound, in (0, 60].
+    sample_rate : int
+        Hz, in [8000, 192000].
+    transpose : float, optional
+        The factor on every frequency (default :func:`auto_transpose`).
+    quantity : str
+        The radiating quantity, one of :data:`QUANTITIES`.
+    t_transient : float or Periods, optional
+        Model time before the sound starts (default 200 squeal periods).
+    solver : SolverOptions, optional
+        The integrator's settings (see above).
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step`` (fields of
+        ``solver``); and ``fade`` (s of fade at each end, default 0.01), ``gain``
+        ("peak" or full scale in the quantity's unit), ``y0`` (start state).
+
+    Returns
+    -------
+    SquealAudio
+        The samples, their frequencies and the settings.
+
+    Raises
+    ------
+    ValueError
+        Naming the input for: ``sample_rate`` outside [8000, 192000] Hz,
+        ``duration`` <= 0 or above 60 s of sound, ``transpose`` <= 0, an unknown
+        ``quantity``, a bad ``fade`` or ``gain``, a divergent or non-finite
+        simulation, a silent brake (the quantity below :data:`SILENCE` V after the
+        transient: the brake does not squeal at these parameters), or a field
+        given both in ``solver`` and as a shortcut.
+    TypeError
+        An unknown keyword (``max_steps`` too).
     """
     from brakelib.dynamics import budget
     from brakelib.dynamics.system import Periods
-    from brakelib.model.equations import squeal_period
+    from brakelib.model.equations import SIMULATE_FIELDS, squeal_period
 
+    solver, kw = take_options("squeal_audio", options, solver, plain={"fade": 0.01, "gain": "peak", "y0": None},
+                              solver_fields=SIMULATE_FIELDS)
+    solver = replace(solver, method=solver.method or "dopri5")
+    fade, gain = kw["fade"], kw["gain"]
     fs = _audio.check_sample_rate(sample_rate)
     duration = _audio.check_duration(duration)
     fade = _audio.check_fade(fade, duration)
@@ -234,7 +270,7 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
     if not np.all(np.diff(t_out) > 0):
         raise ValueError(f"transpose={transpose!r}: too small: the sample times do not advance in model time "
                          f"from t_transient={t0:g} s")
-    x = _radiating_signal(params, quantity, t_out, t0, dict(y0=y0, dt=dt, method=method, rtol=rtol, atol=atol))
+    x = _radiating_signal(params, quantity, t_out, t0, solver, kw["y0"])
     unit = QUANTITIES[quantity][1]
     samples, full = _audio.render(x, fs, fade=fade, gain=gain, name=quantity)
     dom = _audio.dominant_frequency(samples, fs)
@@ -246,4 +282,4 @@ def squeal_audio(params: Params, duration: float, *, sample_rate: int = 44100, t
                        gain=full, gain_mode="peak" if isinstance(gain, str) else "fixed", dominant_frequency=dom,
                        squeal_frequency=squeal, linear_frequency=lin, linear_frequency_reason=why,
                        j2521_band=in_j2521_band(squeal), t_start=t0, t_model=float(duration * transpose),
-                       method=method, brake=params.name)
+                       method=solver.method, brake=params.name)
