@@ -15,11 +15,8 @@ MAX_PARAMS = 8
 #: public functions over MAX_PARAMS today, with their count: they take the integrator's
 #: settings (method, dt, rtol, atol) and the horizons one by one
 OVER_PARAMS = {
-    "dynamics/bifurcation.py:bifurcation_diagram": 19,
     "studies/propensity.py:propensity": 17,
     "studies/maps.py:lyapunov_map": 17,
-    "dynamics/bifurcation.py:bifurcation_point": 17,
-    "dynamics/onset.py:chaos_onset": 16,
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
     "studies/chaos.py:chaos_outcomes": 12,
     "dynamics/store.py:sweep_to_store": 12,

@@ -20,13 +20,14 @@ is computed and does not hold, "aperiodic" when lambda_1 was not computed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from functools import partial
 from typing import Callable
 
 import numpy as np
 
 from brakelib.dynamics.poincare import default_plane_value, poincare_section
+from brakelib.dynamics.solver import SolverOptions, take_options
 from brakelib.dynamics.system import Periods, as_system
 
 __all__ = ["estimate_period", "section_drift", "Drift", "BifurcationPoint", "BifurcationDiagram", "bifurcation_point", "bifurcation_diagram",
@@ -300,10 +301,15 @@ class BifurcationDiagram:
         return xs, ys
 
 
-def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, direction=1,
-                      t_transient=Periods(200), n_points=128, dt=None, y0=None, K=64, tol=1e-3, lyapunov=False,
-                      lyap_t_total=Periods(700), lyap_kwargs=None, method=None, rtol=None,
-                      atol=None) -> BifurcationPoint:
+#: :func:`bifurcation_point`'s keyword shortcuts and their defaults (the period
+#: estimate, the optional lambda_1; :func:`bifurcation_diagram` takes those but
+#: ``y0`` and ``lyap_kwargs``)
+_POINT_PLAIN = {"n_points": 128, "K": 64, "tol": 1e-3, "lyapunov": False, "lyap_t_total": Periods(700), "y0": None,
+                "lyap_kwargs": None}
+
+
+def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, direction=1, t_transient=Periods(200),
+                      solver: SolverOptions | None = None, **options) -> BifurcationPoint:
     """Section, period, label and optionally lambda_1 of one parameter set.
 
     Parameters
@@ -316,22 +322,19 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
         The section (see :func:`~brakelib.dynamics.poincare.poincare_section`).
     t_transient : float or Periods
         Discarded time, s or :class:`~brakelib.dynamics.system.Periods`.
-    n_points : int
-        Section points to collect.
-    dt, method, rtol, atol
+    solver : SolverOptions, optional
         Integrator settings as :func:`~brakelib.dynamics.poincare.poincare_section`
         (also used for lambda_1; its ``rtol`` default is
         :data:`brakelib.dynamics.lyapunov.INDICATOR_RTOL`).
-    y0 : array_like, optional
-        Start state; default the system's.
-    K, tol
-        Period estimate (:func:`estimate_period`).
-    lyapunov : bool
-        Also measure lambda_1 (one tangent vector) from the section's final state.
-    lyap_t_total : float or Periods
-        Its measured time, s or Periods.
-    lyap_kwargs : dict, optional
-        Further keywords of :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); and ``n_points`` (section points to
+        collect, default 128), ``y0`` (start state; default the system's), ``K``
+        and ``tol`` (the period estimate, :func:`estimate_period`; default 64 and
+        1e-3), ``lyapunov`` (also measure lambda_1, one tangent vector, from the
+        section's final state; default False), ``lyap_t_total`` (its measured
+        time, s or Periods; default 700 periods), ``lyap_kwargs`` (a dict of
+        further keywords of :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`).
 
     Returns
     -------
@@ -344,18 +347,21 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
     ValueError, RuntimeError
         As :func:`~brakelib.dynamics.poincare.poincare_section` (and
         :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`).
+    TypeError
+        An unknown keyword.
     """
-    sec = poincare_section(params, plane, plane_value, direction, t_transient=t_transient, n_points=n_points,
-                           dt=dt, y0=y0, method=method, rtol=rtol, atol=atol)
-    per = estimate_period(sec.points, sec.index, K=K, tol=tol)
+    solver, kw = take_options("bifurcation_point", options, solver, plain=_POINT_PLAIN)
+    sec = poincare_section(params, plane, plane_value, direction, t_transient=t_transient, n_points=kw["n_points"],
+                           y0=kw["y0"], solver=solver)
+    per = estimate_period(sec.points, sec.index, K=kw["K"], tol=kw["tol"])
     lam, err = math.nan, math.nan
     chaotic = None
-    if lyapunov:
+    if kw["lyapunov"]:
         from brakelib.dynamics.lyapunov import INDICATOR_RTOL, lyapunov_spectrum
 
-        kw = {"n_vectors": 1, "method": method, "rtol": INDICATOR_RTOL if rtol is None else rtol, "atol": atol,
-              **(lyap_kwargs or {})}
-        r = lyapunov_spectrum(params, t_transient=0.0, t_total=lyap_t_total, dt=dt, y0=sec.final_state, **kw)
+        lyap = asdict(replace(solver, rtol=INDICATOR_RTOL if solver.rtol is None else solver.rtol))
+        r = lyapunov_spectrum(params, t_transient=0.0, t_total=kw["lyap_t_total"], y0=sec.final_state,
+                              **{"n_vectors": 1, **lyap, **(kw["lyap_kwargs"] or {})})
         lam, err, chaotic = r.lambda1, float(r.stderr[0]), r.chaotic
     if per == -2:
         label = "transient"
@@ -371,14 +377,18 @@ def bifurcation_point(params, value=None, *, plane="y_b", plane_value=None, dire
                             label=label, lambda1=lam, lambda1_stderr=err, final_state=sec.final_state)
 
 
+#: :func:`bifurcation_diagram`'s keyword shortcuts and their defaults
+_DIAGRAM_PLAIN = {"t_transient": Periods(200),
+                  **{k: v for k, v in _POINT_PLAIN.items() if k not in ("y0", "lyap_kwargs")},
+                  "continuation": False, "t_transient_continued": None, "progress": False}
+
+
 def _quarter(t):
     return Periods(t.n / 4) if isinstance(t, Periods) else t / 4
 
 
 def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, direction=1,
-                        t_transient=Periods(200), n_points=128, dt=None, K=64, tol=1e-3, lyapunov=False,
-                        lyap_t_total=Periods(700), continuation=False, t_transient_continued=None, progress=False,
-                        method=None, rtol=None, atol=None) -> BifurcationDiagram:
+                        solver: SolverOptions | None = None, **options) -> BifurcationDiagram:
     """Bifurcation diagram of Poincare points: sweep ``param`` over ``values`` (Figures 6a and 10a).
 
     At each value: a section, its period and label (:func:`bifurcation_point`).
@@ -397,28 +407,21 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
         ``theta_deg``, a fraction for ``damping``).
     plane, plane_value, direction
         The section (see :func:`~brakelib.dynamics.poincare.poincare_section`).
-    t_transient : float or Periods
-        Discarded time at each value, s or :class:`~brakelib.dynamics.system.Periods`
-        of each point's time scale (the brake's squeal period).
-    n_points : int
-        Section points per value.
-    dt, method, rtol, atol
+    solver : SolverOptions, optional
         Integrator settings as :func:`~brakelib.dynamics.poincare.poincare_section`
         (default adaptive "dopri5" unless ``dt`` is given).
-    K, tol
-        Period estimate (:func:`estimate_period`).
-    lyapunov : bool
-        Also measure lambda_1 at each value (labels "chaotic" / "quasi-periodic").
-    lyap_t_total : float or Periods
-        Its measured time.
-    continuation : bool
-        Start each value from the previous value's final state instead of the
-        system's start state (the brake's :func:`brakelib.model.initial_state`).
-    t_transient_continued : float or Periods, optional
-        With ``continuation``, the transient after the first value (default
-        ``t_transient`` / 4).
-    progress : bool
-        A tqdm progress bar.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); ``t_transient`` (discarded time at
+        each value, s or :class:`~brakelib.dynamics.system.Periods` of each point's
+        time scale, the brake's squeal period; default 200 periods); ``n_points``,
+        ``K``, ``tol``, ``lyapunov`` (labels "chaotic" / "quasi-periodic"),
+        ``lyap_t_total`` as :func:`bifurcation_point`; ``continuation`` (start each
+        value from the previous value's final state instead of the system's start
+        state, the brake's :func:`brakelib.model.initial_state`; default False),
+        ``t_transient_continued`` (with ``continuation``, the transient after the
+        first value; default ``t_transient`` / 4), ``progress`` (a tqdm progress
+        bar).
 
     Returns
     -------
@@ -432,6 +435,8 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
     ------
     ValueError
         An unknown parameter or plane, or a setting out of range (named).
+    TypeError
+        An unknown keyword.
     RuntimeError
         A value whose trajectory diverged or exceeded the step bound.
 
@@ -449,6 +454,9 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
     >>> d.periods.tolist(), d.labels
     ([1, 1], ['periodic', 'periodic'])
     """
+    solver, kw = take_options("bifurcation_diagram", options, solver, plain=_DIAGRAM_PLAIN)
+    t_transient = kw.pop("t_transient")
+    continuation, t_continued, progress = kw.pop("continuation"), kw.pop("t_transient_continued"), kw.pop("progress")
     setter = param_setter(param)
     name = param if isinstance(param, str) else getattr(param, "__name__", "param")
     k, pname = as_system(base).plane_index(plane)
@@ -464,10 +472,9 @@ def bifurcation_diagram(base, param, values, *, plane="y_b", plane_value=None, d
     for i, v in enumerate(it):
         prm = setter(base, float(v))
         ttr = t_transient if (not continuation or i == 0) else (
-            _quarter(t_transient) if t_transient_continued is None else t_transient_continued)
+            _quarter(t_transient) if t_continued is None else t_continued)
         bp = bifurcation_point(prm, v, plane=plane, plane_value=plane_value, direction=direction, t_transient=ttr,
-                               n_points=n_points, dt=dt, y0=y0 if continuation else None, K=K, tol=tol,
-                               lyapunov=lyapunov, lyap_t_total=lyap_t_total, method=method, rtol=rtol, atol=atol)
+                               solver=solver, y0=y0 if continuation else None, **kw)
         if pv is None:
             pv = default_plane_value(prm, pname)
         if continuation:

@@ -14,12 +14,13 @@ across the bracket. Each evaluation costs one spectrum (t_transient + t_total).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from brakelib.dynamics.bifurcation import param_setter
 from brakelib.dynamics.lyapunov import lyapunov_spectrum
+from brakelib.dynamics.solver import SolverOptions, take_options
 from brakelib.dynamics.system import Periods
 
 __all__ = ["Onset", "chaos_onset"]
@@ -50,10 +51,13 @@ class Onset:
                 "chaotic": self.chaotic.tolist()}
 
 
-def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
-                n_coarse: int = 7, tol: float = 0.005, t_transient=Periods(200), t_total=Periods(700),
-                dt=None, lyap_kwargs=None, evaluate=None, method=None, rtol=None, atol=None,
-                progress: bool = False) -> Onset:
+#: :func:`chaos_onset`'s keyword shortcuts and their defaults
+_ONSET_PLAIN = {"n_coarse": 7, "t_transient": Periods(200), "t_total": Periods(700), "lyap_kwargs": None,
+                "evaluate": None, "progress": False}
+
+
+def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True, tol: float = 0.005,
+                solver: SolverOptions | None = None, **options) -> Onset:
     """Chaos onset in ``param`` over [lo, hi]: coarse scan, then bisection (section 3.3).
 
     See the module docstring for the search and its limits (a periodic window
@@ -76,22 +80,21 @@ def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
     chaos_above : bool
         True: chaos for values above the onset (mu_s); False: below it (damping
         scale of the real brake: the onset is the largest chaotic scale).
-    n_coarse : int
-        Evenly spaced values of the coarse scan (>= 2).
     tol : float
         Bracket width at which the bisection stops (> 0), in the parameter's unit.
-    t_transient, t_total : float or Periods
-        Discarded and measured time of each evaluation, s or
-        :class:`~brakelib.dynamics.system.Periods` of each point's time scale (the
-        brake's squeal period); default 200 and 700 periods.
-    dt, method, rtol, atol
+    solver : SolverOptions, optional
         Integrator settings as :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`.
-    lyap_kwargs : dict, optional
-        Further keywords of :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`.
-    evaluate : callable, optional
-        Replaces the spectrum: value -> (lambda1, stderr, chaotic).
-    progress : bool
-        A tqdm bar of evaluations.
+    **options
+        Shortcuts: ``method``, ``dt``, ``rtol``, ``atol``, ``min_step``,
+        ``max_steps`` (fields of ``solver``); and ``n_coarse`` (evenly spaced values
+        of the coarse scan, >= 2; default 7), ``t_transient`` and ``t_total``
+        (discarded and measured time of each evaluation, s or
+        :class:`~brakelib.dynamics.system.Periods` of each point's time scale, the
+        brake's squeal period; default 200 and 700 periods), ``lyap_kwargs`` (a
+        dict of further keywords of
+        :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`), ``evaluate`` (a
+        callable replacing the spectrum: value -> (lambda1, stderr, chaotic)),
+        ``progress`` (a tqdm bar of evaluations).
 
     Returns
     -------
@@ -107,6 +110,8 @@ def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
         lo >= hi or not finite, ``n_coarse`` < 2, ``tol`` <= 0, an unknown
         parameter; and what :func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`
         raises.
+    TypeError
+        An unknown keyword.
     RuntimeError
         An evaluation whose trajectory diverged or exceeded the step bound.
 
@@ -124,6 +129,8 @@ def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
     >>> r.found, round(r.value, 3), r.bracket[1] - r.bracket[0] <= 1e-3
     (True, 0.3, True)
     """
+    solver, kw = take_options("chaos_onset", options, solver, plain=_ONSET_PLAIN)
+    n_coarse, evaluate = kw["n_coarse"], kw["evaluate"]
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"range [{lo}, {hi}]: need lo < hi")
     if n_coarse < 2:
@@ -134,18 +141,18 @@ def chaos_onset(base, param, lo: float, hi: float, *, chaos_above: bool = True,
     name = param if isinstance(param, str) else "param"
     log: dict[float, tuple[float, float, bool]] = {}
     bar = None
-    if progress:
+    if kw["progress"]:
         from tqdm.auto import tqdm
 
         bar = tqdm(desc=f"onset {name}", unit="point")
-    kw = {"n_vectors": 1, "method": method, "rtol": rtol, "atol": atol, **(lyap_kwargs or {})}
+    lyap = {"n_vectors": 1, **asdict(solver), **(kw["lyap_kwargs"] or {})}
 
     def ev(v: float):
         if v not in log:
             if evaluate is not None:
                 log[v] = tuple(evaluate(v))
             else:
-                r = lyapunov_spectrum(setter(base, v), t_transient=t_transient, t_total=t_total, dt=dt, **kw)
+                r = lyapunov_spectrum(setter(base, v), t_transient=kw["t_transient"], t_total=kw["t_total"], **lyap)
                 log[v] = (r.lambda1, float(r.stderr[0]), r.chaotic)
             if bar is not None:
                 bar.update(1)
