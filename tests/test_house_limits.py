@@ -23,16 +23,13 @@ OVER_PARAMS = {
     "dynamics/continuation.py:two_parameter_curve": 12,
     "design/suppression.py:required_change": 12,
     "dynamics/sweep.py:sweep": 11,
-    "dynamics/orbits.py:orbit_from_simulation": 11,
     "design/suppression.py:suppression_table": 11,
-    "dynamics/orbits.py:section_flow": 10,
     "dynamics/normal_forms.py:map_normal_form": 10,
     "dynamics/integrate.py:flow_and_monodromy": 10,
     "dynamics/continuation.py:period_doubling_cascade": 10,
     "dynamics/continuation.py:continue_orbits": 11,  # + method
     "design/suppression.py:smallest_combined_change": 10,
     "studies/robust.py:robust_change": 9,
-    "dynamics/orbits.py:periodic_orbit": 10,  # + method
 }
 
 

@@ -42,6 +42,7 @@ from numba import njit
 
 from brakelib.dynamics import integrate as _int
 from brakelib.dynamics import kernels as _kernels
+from brakelib.dynamics.solver import take_options
 from brakelib.dynamics.system import System, as_system
 
 __all__ = ["SegmentFlow", "PeriodicOrbit", "OrbitSettings", "section_flow", "section_flow_kernel",
@@ -177,16 +178,52 @@ def _atol(settings: OrbitSettings, y: np.ndarray, sys_: System) -> float:
     return _system_atol(sys_, settings.rtol)
 
 
+#: the orbits' integrator settings are an OrbitSettings: no SolverOptions field is taken
+_NO_SOLVER = ()
+
+
 def section_flow(system, y0, index: int, value: float, direction: int = 1, crossings: int = 1, *,
-                 monodromy: bool = True, settings: OrbitSettings | None = None, p=None,
-                 atol_ref: np.ndarray | None = None) -> SegmentFlow:
+                 settings: OrbitSettings | None = None, **options) -> SegmentFlow:
     """Flow ``y0`` of ``system`` to its ``crossings``-th crossing of z[index] = value.
 
-    ``p`` overrides the system's parameter vector (continuation). With
-    ``monodromy`` the state-transition matrix of the variational equations comes
-    along (same integrator, same steps). Raises RuntimeError on divergence, step
-    underflow, or when no crossing occurs within the time limit.
+    Parameters
+    ----------
+    system : System or Params
+        The system.
+    y0 : array_like, shape (n,)
+        Start state (on the plane or not).
+    index : int
+        The plane coordinate.
+    value : float
+        The plane's value, in that coordinate's unit.
+    direction : {1, -1}
+        Crossing direction.
+    crossings : int
+        Which crossing ends the segment (>= 1).
+    settings : OrbitSettings, optional
+        The integrator's settings (default :class:`OrbitSettings`).
+    **options
+        ``monodromy`` (default True: the state-transition matrix of the
+        variational equations comes along, same integrator, same steps), ``p``
+        (a parameter vector overriding the system's, for continuation),
+        ``atol_ref`` (the state the absolute tolerance is scaled from).
+
+    Returns
+    -------
+    SegmentFlow
+        The landing state, time, monodromy, field and extremes.
+
+    Raises
+    ------
+    TypeError
+        An unknown keyword.
+    RuntimeError
+        On divergence, step underflow, or when no crossing occurs within the time
+        limit.
     """
+    _, kw = take_options("section_flow", options, plain={"monodromy": True, "p": None, "atol_ref": None},
+                         solver_fields=_NO_SOLVER)
+    monodromy, p, atol_ref = kw["monodromy"], kw["p"], kw["atol_ref"]
     sys_ = as_system(system)
     st = settings or OrbitSettings()
     n = sys_.n
@@ -388,7 +425,7 @@ def _segments(crossings: int, segments) -> int:
 
 
 def periodic_orbit(system, guess, plane, value: float | None = None, direction: int = 1, crossings: int = 1, *,
-                   segments: int | None = None, settings=None, p=None, method: str = "shooting"):
+                   method: str = "shooting", **options):
     """Converge a periodic orbit from ``guess`` by Newton's method on a section
     (multiple shooting), or by orthogonal collocation (``method="collocation"``).
 
@@ -408,22 +445,20 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
         Crossing direction: increasing (+1) or decreasing (-1).
     crossings : int
         Crossings of the plane per period, >= 1.
-    segments : int, optional
-        Shooting segments, a divisor of ``crossings`` (default ``crossings``: multiple
-        shooting, one segment per crossing; 1: single shooting).
-    settings : OrbitSettings or CollocationSettings, optional
-        Newton and integration tolerances (default :class:`OrbitSettings`); with
-        ``method="collocation"`` a
-        :class:`~brakelib.dynamics.collocation.CollocationSettings` (mesh, degree,
-        adaptation; the guess is then integrated with the default OrbitSettings).
-    p : array_like, optional
-        A parameter vector replacing the system's.
     method : {"shooting", "collocation"}
         Multiple shooting on the section, or collocation of the whole period
         (:func:`brakelib.dynamics.collocation.collocation_orbit`) started from the
         integrated guess over ``crossings`` crossings; its multipliers are resolved
         far below 1e-8 of the largest (``log_moduli``), and its ``points`` are its
         crossings of the section.
+    **options
+        ``segments`` (shooting segments, a divisor of ``crossings``; default
+        ``crossings``: multiple shooting, one segment per crossing; 1: single
+        shooting), ``settings`` (an :class:`OrbitSettings`: Newton and integration
+        tolerances, default :class:`OrbitSettings`; with ``method="collocation"`` a
+        :class:`~brakelib.dynamics.collocation.CollocationSettings`: mesh, degree,
+        adaptation; the guess is then integrated with the default OrbitSettings),
+        ``p`` (a parameter vector replacing the system's).
 
     Returns
     -------
@@ -435,6 +470,8 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
     ------
     ValueError
         For a bad plane, direction, crossings, segments, guess, method or settings.
+    TypeError
+        An unknown keyword (the integrator's settings go in ``settings``).
     RuntimeError
         When Newton does not converge (the message gives the residual history).
 
@@ -443,6 +480,9 @@ def periodic_orbit(system, guess, plane, value: float | None = None, direction: 
     orbit_from_simulation : the guess from a simulated trajectory.
     brakelib.dynamics.continuation.continue_orbits : the orbit followed in a parameter.
     """
+    _, kw = take_options("periodic_orbit", options, plain={"segments": None, "settings": None, "p": None},
+                         solver_fields=_NO_SOLVER)
+    segments, settings, p = kw["segments"], kw["settings"], kw["p"]
     if method not in ("shooting", "collocation"):
         raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
     sys_ = as_system(system)
@@ -533,16 +573,54 @@ def newton_orbit(sh: _Shooting, u: np.ndarray, p: np.ndarray) -> PeriodicOrbit:
 
 
 def orbit_from_simulation(system, plane, value: float | None = None, direction: int = 1, *,
-                          t_transient: float | None = None, n_points: int = 128, max_crossings: int = 64,
-                          tol: float = 1e-3, settings: OrbitSettings | None = None, y0=None,
-                          segments: int | None = None) -> PeriodicOrbit:
+                          t_transient: float | None = None, n_points: int = 128, settings: OrbitSettings | None = None,
+                          **options) -> PeriodicOrbit:
     """A periodic orbit converged from a simulation: integrate past ``t_transient``
     (default 200 system time scales), collect ``n_points`` section crossings, take the
     period in crossings N from :func:`brakelib.dynamics.bifurcation.estimate_period`
     (at most ``max_crossings``; for a record still converging onto the cycle, the period
     :func:`~brakelib.dynamics.bifurcation.section_drift` finds), and converge from the
     last N points. Works for
-    attracting orbits; for unstable ones pass a guess to :func:`periodic_orbit`."""
+    attracting orbits; for unstable ones pass a guess to :func:`periodic_orbit`.
+
+    Parameters
+    ----------
+    system : System or Params
+        The system.
+    plane : str or int
+        The section's coordinate, by name or index.
+    value : float, optional
+        The plane value (default the system's, :func:`~brakelib.dynamics.poincare.default_plane_value`).
+    direction : {1, -1}
+        Crossing direction.
+    t_transient : float, optional
+        Discarded time, in the system's time unit (default 200 time scales).
+    n_points : int
+        Section crossings collected.
+    settings : OrbitSettings, optional
+        Newton and integration tolerances of the orbit (default :class:`OrbitSettings`).
+    **options
+        ``max_crossings`` (the longest period sought, in crossings; default 64),
+        ``tol`` (the period estimate's clustering tolerance, default 1e-3), ``y0``
+        (start state, default the system's), ``segments`` (as :func:`periodic_orbit`).
+
+    Returns
+    -------
+    PeriodicOrbit
+        The converged orbit, at the smallest period its shooting points repeat with.
+
+    Raises
+    ------
+    TypeError
+        An unknown keyword.
+    RuntimeError
+        The motion after the transient is not periodic with at most
+        ``max_crossings`` crossings, or Newton does not converge.
+    """
+    _, kw = take_options("orbit_from_simulation", options,
+                         plain={"max_crossings": 64, "tol": 1e-3, "y0": None, "segments": None},
+                         solver_fields=_NO_SOLVER)
+    max_crossings, tol, y0, segments = kw["max_crossings"], kw["tol"], kw["y0"], kw["segments"]
     from brakelib.dynamics.bifurcation import estimate_period, section_drift
     from brakelib.dynamics.poincare import default_plane_value, poincare_section
 
