@@ -16,9 +16,7 @@ MAX_PARAMS = 8
 #: settings (method, dt, rtol, atol) and the horizons one by one
 OVER_PARAMS = {
     "studies/propensity.py:propensity": 17,
-    "studies/maps.py:lyapunov_map": 17,
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
-    "studies/chaos.py:chaos_outcomes": 12,
     "dynamics/store.py:sweep_to_store": 12,
     "dynamics/continuation.py:two_parameter_curve": 12,
     "design/suppression.py:required_change": 12,

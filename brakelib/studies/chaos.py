@@ -40,6 +40,7 @@ from typing import Any, Callable
 import numpy as np
 
 from brakelib.dynamics.lyapunov import lyapunov_batch
+from brakelib.dynamics.solver import SolverOptions, take_options
 from brakelib.dynamics.store import STATUS_CODES, SweepStore, Variable, open_store
 from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, Outcome, one_line, sweep
 from brakelib.dynamics.system import Periods
@@ -188,29 +189,57 @@ class _ChunkRun:
                            time.perf_counter() - self.t0, str(store))
 
 
+#: :func:`chaos_outcomes`' keyword shortcuts and their defaults (besides ``rtol``)
+_OUTCOMES_PLAIN = {"resume": False, "identity": None, "on_chunk": None, "backend": "local", "client": None,
+                   "n_workers": None}
+
+
 def chaos_outcomes(samples, t_transient=DEFAULT_TRANSIENT, t_total=DEFAULT_TOTAL, *, chunk: int = 16,
-                   store=None, resume: bool = False, identity: dict | None = None,
-                   on_chunk: Callable[[int, int, float], None] | None = None, rtol: float | None = None,
-                   backend: str = "local", client=None, n_workers: int | None = None) -> ChaosResult:
+                   store=None, solver: SolverOptions | None = None, **options) -> ChaosResult:
     """lambda_1 and the chaos verdict of every sample (see the module docstring).
 
-    ``samples``: :class:`~brakelib.studies.scatter.Samples`; horizons in s or
-    :class:`~brakelib.dynamics.system.Periods`; ``chunk`` samples per batch call;
-    ``store``/``resume``/``identity`` the resumable store (``identity``: what makes
-    the run, recorded and compared on resume); ``on_chunk(done, total, seconds)``
-    after each chunk (progress; an exception there stops the run, the store keeps
-    what is done); ``rtol`` the adaptive engine's tolerance (default its own);
-    ``backend`` "local" or "dask", ``client`` and ``n_workers`` where the chunks run
-    (module docstring). ValueError for an unknown backend or ``n_workers`` < 1.
+    Parameters
+    ----------
+    samples : Samples
+        The samples (:class:`~brakelib.studies.scatter.Samples`).
+    t_transient, t_total : float or Periods
+        The horizons, s or :class:`~brakelib.dynamics.system.Periods`.
+    chunk : int
+        Samples per batch call.
+    store : str or path, optional
+        The resumable store.
+    solver : SolverOptions, optional
+        ``rtol`` only: the adaptive engine's tolerance (default its own).
+    **options
+        Shortcut ``rtol`` (the field of ``solver``); ``resume`` and ``identity``
+        (what makes the run, recorded and compared on resume) of the store;
+        ``on_chunk(done, total, seconds)`` after each chunk (progress; an exception
+        there stops the run, the store keeps what is done); ``backend`` "local" or
+        "dask", ``client`` and ``n_workers`` where the chunks run (module
+        docstring).
+
+    Returns
+    -------
+    ChaosResult
+        lambda_1, its standard error, the verdict and the status of every sample.
+
+    Raises
+    ------
+    ValueError
+        An unknown backend or ``n_workers`` < 1.
+    TypeError
+        An unknown keyword (a solver field other than ``rtol`` too).
     """
+    solver, kw = take_options("chaos_outcomes", options, solver, plain=_OUTCOMES_PLAIN, solver_fields=("rtol",))
+    rtol, backend, client, n_workers = solver.rtol, kw["backend"], kw["client"], kw["n_workers"]
     if backend not in ("local", "dask"):
         raise ValueError(f"backend={backend!r}: must be 'local' or 'dask'")
     if n_workers is not None and int(n_workers) < 1:
         raise ValueError(f"n_workers={n_workers!r}: must be >= 1")
     run = _ChunkRun(samples, dict(t_transient=t_transient, t_total=t_total, rtol=rtol), max(1, int(chunk)),
-                    on_chunk, backend, client, n_workers)
+                    kw["on_chunk"], backend, client, n_workers)
     if store is None:
         return run.in_memory()
-    ident = {"function": f"{__name__}.chaos_outcomes", **(identity or {}),
+    ident = {"function": f"{__name__}.chaos_outcomes", **(kw["identity"] or {}),
              "settings": {"t_transient": str(t_transient), "t_total": str(t_total), "rtol": rtol}}
-    return run.in_store(store, ident, resume)
+    return run.in_store(store, ident, kw["resume"])

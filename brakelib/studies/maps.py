@@ -26,6 +26,7 @@ from brakelib.dynamics.lyapunov import INDICATOR_RTOL, lyapunov_spectrum
 from brakelib.model.equations import equilibrium
 from brakelib.dynamics.poincare import poincare_section
 from brakelib.model.presets import Params
+from brakelib.dynamics.solver import take_options
 from brakelib.dynamics.store import Variable, open_store, sweep_to_store
 from brakelib.dynamics.sweep import FAILED, OK, UNBOUNDED, sweep
 from brakelib.dynamics.system import Periods
@@ -212,11 +213,13 @@ def _units(*names) -> dict:
     return {n: ("deg" if n.endswith("_deg") else (FIELDS[n].unit if n in FIELDS else "")) for n in names}
 
 
+#: :func:`lyapunov_map`'s keyword shortcuts and their defaults (besides ``dt`` and ``rtol``)
+_MAP_PLAIN = {"n_points": 64, "backend": "local", "client": None, "n_workers": None, "progress": False,
+              "store": None, "resume": False, "on_outcome": None}
+
+
 def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: float, t_total: float,
-                 dt: float | None = None, n_points: int = 64, rtol: float | None = None, backend: str = "local",
-                 client=None,
-                 n_workers: int | None = None, progress: bool = False, store=None, resume: bool = False,
-                 on_outcome=None) -> LyapunovMap:
+                 **options) -> LyapunovMap:
     """lambda_1 over the grid x by y, with the Poincare period of each point
     (:func:`map_point`), through :func:`brakelib.dynamics.sweep.sweep`.
 
@@ -233,24 +236,21 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
         Their values, in the parameters' units.
     t_transient, t_total : float
         Discarded time before the section and time averaged for lambda_1, s.
-    dt : float, optional
-        A fixed RK4 step for every point, s, which also makes the spectrum RK4's full
-        one (default: the adaptive engine, lambda_1 alone).
-    n_points : int
-        Section crossings per point, >= 4.
-    rtol : float, optional
-        The adaptive engine's relative tolerance for the section and the spectrum
-        (default: each tool's own; lambda_1 at :data:`~brakelib.dynamics.lyapunov.INDICATOR_RTOL`).
-    backend, client, n_workers, progress
-        As :func:`brakelib.dynamics.sweep.sweep`.
-    store : str or path, optional
-        A ``.zarr`` path: each point is streamed there as it finishes
-        (:mod:`brakelib.dynamics.store`) and the map is read back from it.
-    resume : bool
-        Continue an existing store of the same map, computing only its missing or
-        failed points (a store of another map is refused).
-    on_outcome : callable, optional
-        Receives each :class:`~brakelib.dynamics.sweep.Outcome` as it finishes.
+    **options
+        ``solver`` (a :class:`~brakelib.dynamics.solver.SolverOptions` with ``dt``
+        and ``rtol`` only) or its shortcuts ``dt`` (a fixed RK4 step for every
+        point, s, which also makes the spectrum RK4's full one; default: the
+        adaptive engine, lambda_1 alone) and ``rtol`` (the adaptive engine's
+        relative tolerance for the section and the spectrum; default: each tool's
+        own, lambda_1 at :data:`~brakelib.dynamics.lyapunov.INDICATOR_RTOL`);
+        ``n_points`` (section crossings per point, >= 4; default 64);
+        ``backend``, ``client``, ``n_workers``, ``progress`` (as
+        :func:`brakelib.dynamics.sweep.sweep`); ``store`` (a ``.zarr`` path: each
+        point is streamed there as it finishes, :mod:`brakelib.dynamics.store`, and
+        the map is read back from it); ``resume`` (continue an existing store of
+        the same map, computing only its missing or failed points; a store of
+        another map is refused); ``on_outcome`` (a callable receiving each
+        :class:`~brakelib.dynamics.sweep.Outcome` as it finishes).
 
     Returns
     -------
@@ -262,20 +262,26 @@ def lyapunov_map(base: Params, x_name: str, x, y_name: str, y, *, t_transient: f
     Raises
     ------
     ValueError
-        ``n_points`` below 4; a bad sweep setting (see :func:`~brakelib.dynamics.sweep.sweep`).
+        ``n_points`` below 4; a bad sweep setting (see :func:`~brakelib.dynamics.sweep.sweep`);
+        a field given both in ``solver`` and as a shortcut.
+    TypeError
+        An unknown keyword (a solver field other than ``dt`` and ``rtol`` too).
 
     See Also
     --------
     prediction_errors : the criteria against the onsets of a map.
     """
+    solver = options.pop("solver", None)
+    solver, kw = take_options("lyapunov_map", options, solver, plain=_MAP_PLAIN, solver_fields=("dt", "rtol"))
+    dt, rtol = solver.dt, solver.rtol
+    n_points, store, resume = kw.pop("n_points"), kw.pop("store"), kw.pop("resume")
     if not (isinstance(n_points, (int, np.integer)) and n_points >= 4):
         raise ValueError(f"n_points={n_points!r}: must be an integer >= 4 (the period is read off the last "
                          "n_points // 2 section crossings)")
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     t0 = time.perf_counter()
     func = partial(map_point, base, t_transient, t_total, dt, n_points, rtol)
-    kw = dict(backend=backend, client=client, n_workers=n_workers, progress=progress, on_outcome=on_outcome,
-              warmup=partial(_warm_kernels, base, dt, rtol))
+    kw["warmup"] = partial(_warm_kernels, base, dt, rtol)
     if store is not None:
         sweep_to_store(func, {y_name: y, x_name: x}, store, MAP_VARIABLES,
                        _identity(base, t_transient, t_total, dt, n_points, rtol), resume=resume,
