@@ -17,10 +17,8 @@ MAX_PARAMS = 8
 OVER_PARAMS = {
     "studies/propensity.py:propensity": 17,
     "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
-    "dynamics/store.py:sweep_to_store": 12,
     "dynamics/continuation.py:two_parameter_curve": 12,
     "design/suppression.py:required_change": 12,
-    "dynamics/sweep.py:sweep": 11,
     "design/suppression.py:suppression_table": 11,
     "dynamics/normal_forms.py:map_normal_form": 10,
     "dynamics/integrate.py:flow_and_monodromy": 10,

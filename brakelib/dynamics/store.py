@@ -323,21 +323,26 @@ class SweepStore:
                             seconds=float(seconds))
 
 
+#: :func:`sweep_to_store`'s keywords for the store (:class:`SweepStore`) and their defaults
+_STORE_OPTIONS = {"attrs": None, "axis_units": None, "chunk_points": 64, "flush_seconds": 1.0}
+
+
 def sweep_to_store(func: Callable, axes: Mapping[str, Sequence[float]], path, variables: Sequence[Variable],
-                   identity: dict, *, resume: bool = False, attrs: dict | None = None,
-                   axis_units: Mapping[str, str] | None = None, on_outcome: Callable[[Outcome], None] | None = None,
-                   chunk_points: int = 64, flush_seconds: float = 1.0, **sweep_kwargs) -> StoreSummary:
+                   identity: dict, *, resume: bool = False, on_outcome: Callable[[Outcome], None] | None = None,
+                   **options) -> StoreSummary:
     """Run :func:`brakelib.sweep.sweep` of ``func(**point)`` over the grid ``axes``,
     streaming each outcome to the store at ``path`` (see :class:`SweepStore`).
 
     With ``resume=True`` and an existing store of the same sweep, only the points
     missing or failed are computed. ``on_outcome`` also receives each outcome (e.g. a
-    progress report). ``sweep_kwargs``: backend, client, n_workers, progress,
-    start_method, max_tries. Returns the store's counts after the run.
+    progress report). ``**options``: the store's ``attrs``, ``axis_units``,
+    ``chunk_points``, ``flush_seconds`` (as :class:`SweepStore`), and the sweep's
+    backend, client, n_workers, progress, start_method, max_tries, warmup (an
+    unknown keyword is a TypeError). Returns the store's counts after the run.
     """
     t0 = time.perf_counter()
-    with SweepStore(path, axes, variables, identity, resume=resume, attrs=attrs, axis_units=axis_units,
-                    chunk_points=chunk_points, flush_seconds=flush_seconds) as store:
+    store_kw = {k: options.pop(k, default) for k, default in _STORE_OPTIONS.items()}
+    with SweepStore(path, axes, variables, identity, resume=resume, **store_kw) as store:
         todo = store.pending()
         store.expect(todo)
 
@@ -346,7 +351,7 @@ def sweep_to_store(func: Callable, axes: Mapping[str, Sequence[float]], path, va
             if on_outcome is not None:
                 on_outcome(out)
 
-        res = sweep(func, {k: v for k, v in store.axes.items()}, only=todo, on_outcome=record, **sweep_kwargs)
+        res = sweep(func, {k: v for k, v in store.axes.items()}, only=todo, on_outcome=record, **options)
     return store.summary(computed=res.computed, seconds=time.perf_counter() - t0)
 
 

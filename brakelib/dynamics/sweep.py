@@ -30,9 +30,11 @@ import os
 import signal
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
+
+from brakelib.dynamics.solver import take_options
 
 __all__ = ["OK", "FAILED", "UNBOUNDED", "MISSING", "Outcome", "SweepResult", "sweep", "expand_grid",
            "one_line", "save_npz", "save_csv"]
@@ -141,10 +143,12 @@ def _default_context() -> str:
     return "fork" if "fork" in mp.get_all_start_methods() and os.name == "posix" else "spawn"
 
 
+#: :func:`sweep`'s less-used keywords and their defaults
+_SWEEP_PLAIN = {"start_method": None, "only": None, "max_tries": 3, "warmup": None}
+
+
 def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: int | None = None,
-          progress: bool = False, start_method: str | None = None, *, only: Iterable[int] | None = None,
-          on_outcome: Callable[[Outcome], None] | None = None, max_tries: int = 3,
-          warmup: Callable[[], object] | None = None) -> SweepResult:
+          progress: bool = False, *, on_outcome: Callable[[Outcome], None] | None = None, **options) -> SweepResult:
     """Evaluate ``func`` at every grid point (or at the indices ``only``).
 
     Results keep the grid order; a point that raises is recorded as failed with its
@@ -168,23 +172,21 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
         Worker processes, >= 1 (default ``os.cpu_count()``).
     progress : bool
         Show a tqdm bar.
-    start_method : {"fork", "spawn", "forkserver"}, optional
-        How local workers start (default "fork" on Linux).
-    only : iterable of int, optional
-        Evaluate only these grid indices (the others stay "missing").
     on_outcome : callable, optional
         Called in this process with each :class:`Outcome` as its point finishes (in
         completion order).
-    max_tries : int
-        How many times a point may lose its worker before it is recorded as failed
-        (local pool; on Dask, the scheduler's ``allowed-failures``), >= 1.
-    warmup : callable, optional
-        Called once with no arguments in this process before a local pool of forked
-        workers starts, e.g. a short run of ``func`` that compiles its numba kernels:
-        every worker then inherits them instead of compiling (or loading) them itself,
-        which on a cold cache costs each worker the whole compile time at once. An
-        exception it raises is ignored (the points report their own errors). Not
-        called for a serial, spawned or Dask sweep.
+    **options
+        ``start_method`` ({"fork", "spawn", "forkserver"}: how local workers start,
+        default "fork" on Linux); ``only`` (an iterable of grid indices: evaluate
+        only these, the others stay "missing"); ``max_tries`` (how many times a point
+        may lose its worker before it is recorded as failed, local pool; on Dask, the
+        scheduler's ``allowed-failures``; >= 1, default 3); ``warmup`` (a callable
+        called once with no arguments in this process before a local pool of forked
+        workers starts, e.g. a short run of ``func`` that compiles its numba
+        kernels: every worker then inherits them instead of compiling, or loading,
+        them itself, which on a cold cache costs each worker the whole compile time
+        at once; an exception it raises is ignored, the points report their own
+        errors; not called for a serial, spawned or Dask sweep).
 
     Returns
     -------
@@ -197,12 +199,16 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
     ValueError
         For an unknown backend, n_workers or max_tries < 1, or an index of ``only``
         outside the grid.
+    TypeError
+        An unknown keyword.
 
     See Also
     --------
     brakelib.dynamics.store.sweep_to_store : the same, streamed to a resumable Zarr store.
     """
     t0 = time.perf_counter()
+    _, kw = take_options("sweep", options, plain=_SWEEP_PLAIN, solver_fields=())
+    only, max_tries = kw["only"], kw["max_tries"]
     items, axes = expand_grid(grid)
     star = bool(items) and all(isinstance(it, Mapping) for it in items)
     call = _Call(func, star)
@@ -238,7 +244,7 @@ def sweep(func: Callable, grid, backend: str = "local", client=None, n_workers: 
 
     try:
         if backend == "local":
-            _local(call, jobs, n_workers, record, start_method, int(max_tries), warmup)
+            _local(call, jobs, n_workers, record, kw["start_method"], int(max_tries), kw["warmup"])
         else:
             _dask(call, jobs, client, n_workers, record)
     finally:
