@@ -56,6 +56,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 from scipy.optimize import brentq, minimize
 
+from brakelib.dynamics.solver import take_options
 from brakelib.model import criteria as _criteria
 from brakelib.model.friction import k_mu2 as _k_mu2
 from brakelib.model.friction import zeta_c as _zeta_c
@@ -155,6 +156,18 @@ class SearchSettings:
 
     def with_grid(self, n_grid: int) -> "SearchSettings":
         return dataclasses.replace(self, n_grid=n_grid)
+
+
+#: the :class:`SearchSettings` fields the Table 2 functions take as keywords, with their
+#: defaults (``target`` and ``criterion`` are their own parameters)
+_SEARCH_KEYWORDS = {f.name: f.default for f in dataclasses.fields(SearchSettings)
+                    if f.name not in ("target", "criterion")}
+
+
+def _search_settings(where: str, target: float, criterion: str, options) -> SearchSettings:
+    """The :class:`SearchSettings` of a call: ``target``, ``criterion`` and the keywords."""
+    _, kw = take_options(where, options, plain=_SEARCH_KEYWORDS, solver_fields=())
+    return SearchSettings(target, criterion, **kw)
 
 
 # ---------------------------------------------------------------------------
@@ -362,9 +375,7 @@ def _one_direction(params: Params, parameter: str, direction: str, settings: Sea
 
 
 def required_change(params: Params, parameter: str, target: float = 1.0, criterion: str = "negative-sliding",
-                    direction: str = "both", max_factor: float = 1e4, min_factor: float = 1e-4,
-                    hold_k_mu2: bool = True, no_negative_sliding: str = "suppressed", per_decade: int = 12,
-                    n_grid: int = 60, normalisation: str = DEFAULT_NORMALISATION) -> dict[str, Change] | Change:
+                    direction: str = "both", **options) -> dict[str, Change] | Change:
     """The % change of ``parameter`` alone that brings mu_crit up to ``target``.
 
     ``direction`` "decrease", "increase" or "both" (a dict of the two). Decreases
@@ -372,12 +383,13 @@ def required_change(params: Params, parameter: str, target: float = 1.0, criteri
     of sign), increases (1, max_factor] (theta, theta_A: below pi/2). ``n_grid`` is
     the mu grid of eq. (21) used while searching; every result is re-checked with
     the criterion's default grid (400) and the search is redone on that grid if the
-    two disagree. The other arguments are those of :class:`SearchSettings`. Returns
-    :class:`Change` (``pct`` None: not possible).
+    two disagree. ``**options`` are the other fields of :class:`SearchSettings`
+    (``hold_k_mu2``, ``no_negative_sliding``, ``normalisation``, ``max_factor``,
+    ``min_factor``, ``per_decade``, ``n_grid``; its defaults); an unknown keyword is
+    a TypeError. Returns :class:`Change` (``pct`` None: not possible).
     """
     _check_parameter(parameter)
-    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, max_factor,
-                              min_factor, per_decade, n_grid)
+    settings = _search_settings("required_change", target, criterion, options)
     if direction == "both":
         return {d: _one_direction(params, parameter, d, settings) for d in ("decrease", "increase")}
     if direction not in ("decrease", "increase"):
@@ -484,20 +496,20 @@ def _row_reason(dec: Change, inc: Change) -> str:
 
 
 def suppression_table(params: Params, target: float = 1.0, criterion: str = "negative-sliding",
-                      parameters: Sequence[str] = TABLE2_PARAMETERS, hold_k_mu2: bool = True,
-                      max_factor: float = 1e4, min_factor: float = 1e-4,
-                      no_negative_sliding: str = "suppressed", n_grid: int = 60,
-                      normalisation: str = DEFAULT_NORMALISATION,
-                      progress: Callable[[str], None] | None = None) -> SuppressionTable:
+                      parameters: Sequence[str] = TABLE2_PARAMETERS, *,
+                      progress: Callable[[str], None] | None = None, **options) -> SuppressionTable:
     """Table 2 for ``params`` (the paper uses ``real().with_damping(0.1)``): the %
     change of each of ``parameters`` that lifts mu_crit to ``target``.
 
-    The other arguments are those of :class:`SearchSettings`; ``progress``, if
-    given, is called with each parameter's name once its row is done.
+    ``**options`` are the other fields of :class:`SearchSettings` (``hold_k_mu2``,
+    ``no_negative_sliding``, ``normalisation``, ``max_factor``, ``min_factor``,
+    ``per_decade``, ``n_grid``; its defaults; an unknown keyword is a TypeError);
+    ``progress``, if given, is called with each parameter's name once its row is done.
     """
     t0 = time.perf_counter()
-    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, max_factor,
-                              min_factor, 12, n_grid)
+    settings = _search_settings("suppression_table", target, criterion, options)
+    hold_k_mu2, no_negative_sliding, normalisation = (settings.hold_k_mu2, settings.no_negative_sliding,
+                                                      settings.normalisation)
     parameters = tuple(parameters)
     for p in parameters:
         _check_parameter(p)
@@ -718,19 +730,19 @@ def _best_feasible(problem: _CombinedProblem, x0s: list[np.ndarray], box: tuple[
 
 def smallest_combined_change(params: Params, parameters: Sequence[str] = ("m_a", "k_a", "k_b"),
                              bounds: tuple[float, float] = (-50.0, 50.0), target: float = 1.0,
-                             criterion: str = "negative-sliding", hold_k_mu2: bool = True,
-                             no_negative_sliding: str = "suppressed", n_grid: int = 60,
-                             starts: Iterable[Sequence[float]] | None = None,
-                             normalisation: str = DEFAULT_NORMALISATION) -> CombinedChange:
+                             criterion: str = "negative-sliding", *,
+                             starts: Iterable[Sequence[float]] | None = None, **options) -> CombinedChange:
     """Minimise ||ln(factor)|| over several parameters subject to mu_crit >= target.
 
     ``bounds`` are % changes applied to every parameter. SLSQP from several starting
     points (the single-parameter solutions inside the bounds, two points on the
     box's diagonal, and ``starts`` in %); the constraint uses min(mu_crit, MU_MAX)
-    so that "no chaos" is finite. The other arguments are those of
-    :class:`SearchSettings`.
+    so that "no chaos" is finite. ``**options`` are the other fields of
+    :class:`SearchSettings` (``hold_k_mu2``, ``no_negative_sliding``,
+    ``normalisation``, ``n_grid``, ...; its defaults; an unknown keyword is a
+    TypeError).
     """
-    settings = SearchSettings(target, criterion, hold_k_mu2, no_negative_sliding, normalisation, n_grid=n_grid)
+    settings = _search_settings("smallest_combined_change", target, criterion, options)
     parameters = _combined_parameters(parameters)
     box = _log_box(bounds)
     problem = _CombinedProblem(params, parameters, settings)

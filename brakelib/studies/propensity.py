@@ -32,10 +32,11 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
+from brakelib.dynamics.solver import take_options
 from brakelib.model.params import Params
 from brakelib.studies.occurrence import Convergence, Occurrence, convergence, occurrence, wilson_interval
 from brakelib.studies.scatter import Samples, Scatter, sample
@@ -204,11 +205,13 @@ def _sobol_tables(brake, scatter, seed, sobol, sobol_n, sobol_lambda1_n, chaos_k
     return table, table_l1
 
 
+#: :func:`propensity`'s keyword shortcuts and their defaults
+_STUDY_PLAIN = {"sobol": False, "sobol_n": 1024, "sobol_lambda1_n": 0, "robust": False, "target": 0.01, "store": None,
+                "resume": False, "chaos_kw": None, "sliding_kw": None, "progress": None}
+
+
 def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Sequence[str] = CLOSED_FORM, *,
-               sampler: str = "sobol", seed: int = 0, matrix: bool = False, sobol: bool = False,
-               sobol_n: int = 1024, sobol_lambda1_n: int = 0, robust: bool = False, target: float = 0.01, store=None, resume: bool = False,
-               chaos_kw: dict | None = None, sliding_kw: dict | None = None,
-               progress: Callable[[str], None] | None = None) -> PropensityResult:
+               sampler: str = "sobol", seed: int = 0, matrix: bool = False, **options) -> PropensityResult:
     """Run a propensity study (see the module docstring).
 
     ``brake`` the nominal brake, ``scatter`` its scatter, ``n`` samples, ``outcomes``
@@ -221,12 +224,18 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
     outcome's resumable Zarr store; ``chaos_kw`` passed to
     :func:`~brakelib.studies.chaos.chaos_outcomes` (horizons, chunk, rtol, on_chunk, backend);
     ``sliding_kw`` passed to :func:`~brakelib.studies.sliding.simulated_negative_sliding`;
-    ``progress(message)`` receives a line before each long stage.
+    ``progress(message)`` receives a line before each long stage. All but
+    ``brake``, ``scatter``, ``n``, ``outcomes``, ``sampler``, ``seed`` and ``matrix``
+    are keywords of ``**options`` (defaults: no Sobol indices, ``sobol_n`` 1024,
+    ``sobol_lambda1_n`` 0, no robust table, ``target`` 0.01, no store); an unknown
+    keyword is a TypeError.
     """
+    _, kw = take_options("propensity", options, plain=_STUDY_PLAIN, solver_fields=())
+    chaos_kw, sobol_n, sobol_lambda1_n = kw["chaos_kw"], kw["sobol_n"], kw["sobol_lambda1_n"]
     bad = [o for o in outcomes if o not in OUTCOMES]
     if bad or not outcomes:
         raise ValueError(f"outcome={', '.join(bad) or '(none)'}: must be among {', '.join(OUTCOMES)}")
-    say = progress or (lambda msg: None)
+    say = kw["progress"] or (lambda msg: None)
     t0 = time.perf_counter()
     timings = {}
     samples = _timed(timings, "sampling", sample, scatter, brake, n, sampler=sampler, seed=seed, matrix=matrix)
@@ -237,25 +246,26 @@ def propensity(brake: Params, scatter: Scatter, n: int = 10_000, outcomes: Seque
 
         identity = {"brake": brake.as_dict(), "scatter": scatter.with_means(brake).as_dict(), "sampler": sampler,
                     "seed": int(seed), "samples": int(n), "matrix": bool(matrix)}
-        chaos = _timed(timings, "chaos", chaos_outcomes, samples, store=store, resume=resume, identity=identity,
-                       **(chaos_kw or {}))
+        chaos = _timed(timings, "chaos", chaos_outcomes, samples, store=kw["store"], resume=kw["resume"],
+                       identity=identity, **(chaos_kw or {}))
         verdicts["chaos"], defined["chaos"] = chaos.chaotic, chaos.defined
     if "negative_sliding_simulated" in outcomes:
         from brakelib.studies.sliding import simulated_negative_sliding
 
         say(f"simulated negative sliding: one simulation for each of {samples.n} samples")
         sliding = _timed(timings, "negative_sliding_simulated", simulated_negative_sliding, samples,
-                         **(sliding_kw or {}))
+                         **(kw["sliding_kw"] or {}))
         verdicts["negative_sliding_simulated"] = sliding.negative
         defined["negative_sliding_simulated"] = sliding.defined
     occ = {k: occurrence(k, verdicts[k], defined[k]) for k in outcomes}
     conv = {k: convergence(k, verdicts[k], defined[k]) for k in outcomes}
-    table, table_l1 = _sobol_tables(brake, scatter, seed, sobol, sobol_n, sobol_lambda1_n, chaos_kw, say, timings)
+    table, table_l1 = _sobol_tables(brake, scatter, seed, kw["sobol"], sobol_n, sobol_lambda1_n, chaos_kw, say,
+                                    timings)
     rows = []
-    if robust:
+    if kw["robust"]:
         from brakelib.studies.robust import robust_suppression
 
         say("robust suppression: 6 parameters x 2 directions, a bisection each")
-        rows = _timed(timings, "robust", robust_suppression, samples, target=target)
+        rows = _timed(timings, "robust", robust_suppression, samples, target=kw["target"])
     return PropensityResult(samples.n, sampler, int(seed), occ, conv, _per_cell(samples, verdicts, defined), table,
                             rows, chaos, sliding, table_l1, time.perf_counter() - t0, timings)

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from brakelib.dynamics.solver import take_options
 from brakelib.studies.linear import eigenvalues, linear_outputs
 from brakelib.studies.occurrence import Occurrence, occurrence
 
@@ -125,13 +126,49 @@ def _evaluate(v, n: int, outcome: str, mu_s) -> Occurrence:
     return occurrence(outcome, getattr(lin, outcome), defined)
 
 
-def robust_change(samples, parameter: str, direction: str, target: float = 0.01, max_factor: float = 100.0,
-                  min_factor: float = 0.01, per_decade: int = 4, outcome: str = "instability",
-                  mu_s: float | None = None) -> tuple[float | None, Occurrence, float]:
+#: :func:`robust_change`'s search keywords and their defaults
+_SEARCH = {"max_factor": 100.0, "min_factor": 0.01, "per_decade": 4}
+
+
+def robust_change(samples, parameter: str, direction: str, target: float = 0.01, *, outcome: str = "instability",
+                  mu_s: float | None = None, **options) -> tuple[float | None, Occurrence, float]:
     """(pct, occurrence there, largest pct searched) for one parameter and direction
-    (see the module docstring). ``samples``: :class:`~brakelib.studies.scatter.Samples`;
-    ``outcome`` one of :data:`ROBUST_OUTCOMES`, evaluated at ``mu_s`` (None: each
-    sample's own friction)."""
+    (see the module docstring).
+
+    Parameters
+    ----------
+    samples : Samples
+        The scatter's samples (:class:`~brakelib.studies.scatter.Samples`).
+    parameter : str
+        The changed parameter.
+    direction : {"decrease", "increase"}
+        The change's sign.
+    target : float
+        The occurrence to reach, a fraction in (0, 1).
+    outcome : str
+        One of :data:`ROBUST_OUTCOMES`.
+    mu_s : float, optional
+        The friction it is evaluated at (None: each sample's own).
+    **options
+        The search: ``max_factor`` (the largest increase, a factor; default 100),
+        ``min_factor`` (the largest decrease, to this factor; default 0.01),
+        ``per_decade`` (grid points per decade of change; default 4).
+
+    Returns
+    -------
+    tuple
+        (pct: the change in percent, None if not found; the occurrence there; the
+        largest change searched, percent).
+
+    Raises
+    ------
+    ValueError
+        An unknown outcome or direction, or a target outside (0, 1).
+    TypeError
+        An unknown keyword.
+    """
+    _, kw = take_options("robust_change", options, plain=_SEARCH, solver_fields=())
+    max_factor, min_factor, per_decade = kw["max_factor"], kw["min_factor"], kw["per_decade"]
     _check_outcome(outcome, mu_s)
     if direction not in ("decrease", "increase"):
         raise ValueError(f"direction={direction!r}: must be 'decrease' or 'increase'")
