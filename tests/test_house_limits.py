@@ -15,12 +15,7 @@ MAX_PARAMS = 8
 #: public functions over MAX_PARAMS today, with their count: they take the integrator's
 #: settings (method, dt, rtol, atol) and the horizons one by one
 OVER_PARAMS = {
-    "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
-    "dynamics/continuation.py:two_parameter_curve": 12,
-    "dynamics/normal_forms.py:map_normal_form": 10,
     "dynamics/integrate.py:flow_and_monodromy": 10,
-    "dynamics/continuation.py:period_doubling_cascade": 10,
-    "dynamics/continuation.py:continue_orbits": 11,  # + method
 }
 
 

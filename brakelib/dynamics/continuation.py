@@ -45,6 +45,7 @@ import numpy as np
 from brakelib.dynamics.bifurcation import param_setter
 from brakelib.dynamics.orbits import OrbitSettings, PeriodicOrbit, _Shooting, orbit_from_simulation, \
     periodic_orbit, resection
+from brakelib.dynamics.solver import take_options
 from brakelib.dynamics.system import ParameterFamily, System, as_system
 
 __all__ = ["Family", "family", "ContinuationSettings", "BranchPoint", "Branch", "SpecialPoint",
@@ -772,9 +773,12 @@ def _orbit_engine(fam, orbit, st, lam_range, S=None):
     return _Engine(pb, su, hi - lo, st, (lo, hi)), sh
 
 
-def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, direction: int = 1,
-                    settings: ContinuationSettings | None = None, max_points: int | None = None,
-                    stop_test=None, resections: int = 3, method: str = "shooting") -> Branch:
+#: :func:`continue_orbits`' keyword shortcuts and their defaults
+_BRANCH_PLAIN = {"direction": 1, "max_points": None, "stop_test": None, "resections": 3}
+
+
+def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, *,
+                    settings: ContinuationSettings | None = None, method: str = "shooting", **options) -> Branch:
     """Continue a periodic orbit in one parameter, locating its bifurcations.
 
     Continues ``orbit`` (computed at ``param`` = ``value``) within ``lam_range``,
@@ -801,16 +805,8 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         :func:`hopf_orbit`).
     value : float
         The parameter value at which ``orbit`` was computed.
-    direction : {1, -1}
-        Start towards increasing (+1) or decreasing (-1) parameter.
     settings : ContinuationSettings, optional
         Step control and location tolerances.
-    max_points : int, optional
-        Points on the branch (default ``settings.max_points``).
-    stop_test : callable, optional
-        (point, special points so far) -> bool: stop the branch when True.
-    resections : int
-        How many times the orbit may be moved to a new section.
     method : {"shooting", "collocation"}
         Multiple shooting on the section, or orthogonal collocation
         (:mod:`brakelib.dynamics.collocation`; ``orbit`` may then be a
@@ -819,6 +815,12 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
         converged with ``BRANCH_SETTINGS`` first): every multiplier resolved, the
         points' ``orbit`` collocation orbits, no re-sectioning, ``resections``
         unused, no normal forms.
+    **options
+        ``direction`` ({1, -1}: start towards increasing or decreasing parameter;
+        default 1), ``max_points`` (points on the branch, default
+        ``settings.max_points``), ``stop_test`` (a callable (point, special points so
+        far) -> bool: stop the branch when True), ``resections`` (how many times the
+        orbit may be moved to a new section; default 3).
 
     Returns
     -------
@@ -830,11 +832,15 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
     ------
     ValueError
         An unknown parameter (:func:`family`) or method.
+    TypeError
+        An unknown keyword.
 
     See Also
     --------
     continue_equilibria, hopf_orbit, period_doubling_cascade, analyse
     """
+    _, kw = take_options("continue_orbits", options, plain=_BRANCH_PLAIN, solver_fields=())
+    direction, max_points, stop_test = kw["direction"], kw["max_points"], kw["stop_test"]
     if method not in ("shooting", "collocation"):
         raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
     if method == "collocation":
@@ -842,7 +848,7 @@ def continue_orbits(base, param, lam_range, orbit: PeriodicOrbit, value: float, 
 
         return _continue_branch(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test)
     return _continue_orbits(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test,
-                            resections)
+                            kw["resections"])
 
 
 def _continue_orbits(base, param, lam_range, orbit, value, direction, settings, max_points, stop_test, resections,
@@ -1006,9 +1012,12 @@ def _switch_pd(fam, sp: SpecialPoint, st: ContinuationSettings, lam_range, eps=(
     raise RuntimeError(f"period-doubling branch switching failed at {sp.value:.8g}")
 
 
-def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value: float, *, max_doublings: int = 6,
-                            settings: ContinuationSettings | None = None, max_points: int = 800,
-                            max_crossings: int = 128, direction: int = 1):
+#: :func:`period_doubling_cascade`'s keyword shortcuts and their defaults
+_CASCADE_PLAIN = {"max_doublings": 6, "max_points": 800, "max_crossings": 128, "direction": 1}
+
+
+def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value: float, *,
+                            settings: ContinuationSettings | None = None, **options):
     """Follow a cycle through its cascade of period doublings by branch switching.
 
     Follows ``orbit`` (towards increasing ``param`` for ``direction`` +1) to its first
@@ -1030,16 +1039,14 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
         The starting cycle, computed at ``value``.
     value : float
         Its parameter value.
-    max_doublings : int
-        Doublings to switch onto at most.
     settings : ContinuationSettings, optional
         Step control and location tolerances (of the first branch).
-    max_points : int
-        Points per branch.
-    max_crossings : int
-        No switch onto an orbit of more section crossings per period than this.
-    direction : {1, -1}
-        Start towards increasing (+1) or decreasing (-1) parameter.
+    **options
+        ``max_doublings`` (doublings to switch onto at most, default 6),
+        ``max_points`` (points per branch, default 800), ``max_crossings`` (no
+        switch onto an orbit of more section crossings per period than this,
+        default 128), ``direction`` ({1, -1}: start towards increasing or
+        decreasing parameter, default 1).
 
     Returns
     -------
@@ -1052,11 +1059,16 @@ def period_doubling_cascade(base, param, lam_range, orbit: PeriodicOrbit, value:
     ------
     ValueError
         An unknown parameter (:func:`family`).
+    TypeError
+        An unknown keyword.
 
     See Also
     --------
     feigenbaum_ratios, continue_orbits, analyse
     """
+    _, kw = take_options("period_doubling_cascade", options, plain=_CASCADE_PLAIN, solver_fields=())
+    max_doublings, max_points, max_crossings, direction = (kw["max_doublings"], kw["max_points"],
+                                                           kw["max_crossings"], kw["direction"])
     st = settings or ContinuationSettings()
     fam = family(base, param)
     branches, pds = [], []
@@ -1133,9 +1145,7 @@ class TwoParameterCurve:
 
 
 def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, kind: str = "HB", *,
-                        plane="v_a", start: str = "hopf", at: float | None = None,
-                        approach_from: float | None = None, settings: ContinuationSettings | None = None,
-                        progress: Callable[[str], None] | None = None) -> TwoParameterCurve:
+                        settings: ContinuationSettings | None = None, **options) -> TwoParameterCurve:
     """A curve of codimension-one points in two parameters (outer, param).
 
     The Hopf curve (``kind`` "HB") or the first period-doubling curve ("PD"; also
@@ -1166,15 +1176,13 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
         Its range, in its unit.
     kind : {"HB", "PD", "NS", "LPC"}
         The type of point.
-    plane : str or int
-        The section of the cycles (not HB).
-    start, at, approach_from
-        Which cycle is followed (see :func:`analyse`): the Hopf cycle, or a
-        simulated one (not HB).
     settings : ContinuationSettings, optional
         Step control and location tolerances.
-    progress : callable, optional
-        Called with a message per outer value.
+    **options
+        ``plane`` (the section of the cycles, not HB; default "v_a"), ``start``,
+        ``at``, ``approach_from`` (which cycle is followed, see :func:`analyse`:
+        the Hopf cycle, or a simulated one; not HB), ``progress`` (a callable
+        given a message per outer value).
 
     Returns
     -------
@@ -1186,11 +1194,16 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
     ------
     ValueError
         An unknown ``kind``.
+    TypeError
+        An unknown keyword.
 
     See Also
     --------
     continue_equilibria, analyse
     """
+    _, kw = take_options("two_parameter_curve", options, solver_fields=(),
+                         plain={k: _ANALYSE_PLAIN[k] for k in ("plane", "start", "at", "approach_from", "progress")})
+    progress = kw.pop("progress")
     if kind not in ("HB", "PD", "NS", "LPC"):
         raise ValueError(f"kind={kind!r}: must be 'HB', 'PD', 'NS' or 'LPC'")
     setter = param_setter(outer)
@@ -1205,8 +1218,7 @@ def two_parameter_curve(base, outer: str, outer_values, param: str, lam_range, k
                 eq = continue_equilibria(b, param, lam_range, settings=settings)
                 sp = [s for s in eq.special if s.type == "HB"]
             else:
-                res = analyse(b, param, lam_range, start=start, at=at, approach_from=approach_from, plane=plane,
-                              max_doublings=0, downwards=kind == "LPC", settings=settings)
+                res = analyse(b, param, lam_range, max_doublings=0, downwards=kind == "LPC", settings=settings, **kw)
                 sp = [s for s in res.special if s.type == kind]
         except (RuntimeError, ValueError):
             continue
@@ -1272,10 +1284,13 @@ def _cascade_proper(cascade: list) -> list:
     return cascade[i0:]
 
 
-def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = None, plane="v_a",
-            max_doublings: int = 6, y0=None, approach_from: float | None = None, approach_steps: int = 4,
-            downwards: bool = True, settings: ContinuationSettings | None = None,
-            progress: Callable[[str], None] | None = None, method: str = "shooting") -> ContinuationResult:
+#: :func:`analyse`'s keyword shortcuts and their defaults
+_ANALYSE_PLAIN = {"start": "hopf", "at": None, "plane": "v_a", "max_doublings": 6, "y0": None, "approach_from": None,
+                  "approach_steps": 4, "downwards": True, "progress": None}
+
+
+def analyse(base, param, lam_range, *, settings: ContinuationSettings | None = None, method: str = "shooting",
+            **options) -> ContinuationResult:
     """Equilibria over ``lam_range`` with their Hopf points, then periodic orbits
     started at each Hopf point (``start`` "hopf") or from a simulated orbit at
     ``at`` (``start`` "orbit", from ``y0``, default the system's start state; with
@@ -1287,13 +1302,20 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     period doublings followed by branch switching (at most ``max_doublings``). With
     ``method`` "collocation" the cycles are continued by collocation
     (:func:`continue_orbits`), each start cycle as one branch with its special
-    points, without branch switching (``max_doublings`` is not used)."""
+    points, without branch switching (``max_doublings`` is not used).
+
+    ``settings`` is the :class:`ContinuationSettings`; ``**options`` are ``start``
+    (default "hopf"), ``at``, ``plane`` (the cycles' section, default "v_a"),
+    ``max_doublings`` (default 6), ``y0``, ``approach_from``, ``approach_steps``
+    (default 4), ``downwards`` (default True) and ``progress`` (a callable given a
+    message per stage); an unknown keyword is a TypeError."""
+    _, kw = take_options("analyse", options, plain=_ANALYSE_PLAIN, solver_fields=())
+    start, at, plane, y0, say = kw["start"], kw["at"], kw["plane"], kw["y0"], kw["progress"] or (lambda msg: None)
     if start not in ("hopf", "orbit"):
         raise ValueError(f"start={start!r}: must be 'hopf' or 'orbit'")
     if method not in ("shooting", "collocation"):
         raise ValueError(f"method={method!r}: must be 'shooting' or 'collocation'")
     st = settings or ContinuationSettings()
-    say = progress or (lambda msg: None)
     lo, hi = (float(v) for v in lam_range)
     if not lo < hi:
         raise ValueError(f"range=({lo}, {hi}): must satisfy A < B")
@@ -1319,9 +1341,9 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
     else:
         v = lo if at is None else float(at)
         say(f"simulating at {param} = {v:.8g}")
-        o = _simulated_orbit(fam, v, plane, y0, approach_from, approach_steps, st, say)
+        o = _simulated_orbit(fam, v, plane, y0, kw["approach_from"], kw["approach_steps"], st, say)
         starts.append((o, v, 1))
-        if downwards:
+        if kw["downwards"]:
             say(f"continuing the simulated orbit ({o.crossings} crossing(s)) downwards")
             add(continue_orbits(base, param, (lo, hi), o, v, direction=-1, settings=st, method=method))
     for o, lam, d in starts:
@@ -1330,7 +1352,7 @@ def analyse(base, param, lam_range, *, start: str = "hopf", at: float | None = N
             add(continue_orbits(base, param, (lo, hi), o, lam, direction=d, settings=st, method=method))
             continue
         say(f"following the cycle from {param} = {lam:.8g} and its period doublings")
-        brs, pds = period_doubling_cascade(base, param, (lo, hi), o, lam, max_doublings=max_doublings,
+        brs, pds = period_doubling_cascade(base, param, (lo, hi), o, lam, max_doublings=kw["max_doublings"],
                                            settings=st, direction=d)
         for br in brs:
             add(br)

@@ -81,6 +81,7 @@ from typing import Callable
 import numpy as np
 
 from brakelib.dynamics.orbits import OrbitSettings, reduced_map, section_flow
+from brakelib.dynamics.solver import take_options
 from brakelib.dynamics.system import as_system
 
 __all__ = ["NormalForm", "map_normal_form", "orbit_normal_form", "with_normal_forms", "RESONANCES", "criticality"]
@@ -346,9 +347,12 @@ def _richardson(kind: str, D1: "_Derivatives", A, pair, step: float, n_steps: in
     return hs, cs, es
 
 
+#: :func:`map_normal_form`'s less-used keywords and their defaults
+_MAP_NF_PLAIN = {"adaptive": True, "halvings": 10, "map_error": 0.0, "resonance_tol": 1e-2}
+
+
 def map_normal_form(P: Callable[[np.ndarray], np.ndarray], x0, kind=None, *, jacobian=None, scale=None,
-                    step: float = 1e-2, map_error: float = 0.0, resonance_tol: float = 1e-2,
-                    adaptive: bool = True, halvings: int = 10) -> NormalForm:
+                    step: float = 1e-2, **options) -> NormalForm:
     """The critical normal-form coefficient of the fixed point ``x0`` of ``P``
     (Kuznetsov 2004, sec. 5.4: fold a, flip c, Neimark-Sacker d; module doc).
 
@@ -373,18 +377,16 @@ def map_normal_form(P: Callable[[np.ndarray], np.ndarray], x0, kind=None, *, jac
         The first difference step h, relative to ``scale``; the coefficient is also
         computed at 2h and 4h for the error estimate. 1e-2 balances the O(h^2) truncation
         against a map error ~1e-11 (which the third differences amplify by 1/h^3).
-    adaptive : bool
-        Halve h (at most ``halvings`` times, default 10: down to ~1e-5) while the error estimate falls, and keep
-        the step with the least: a map that is smooth only on a small neighbourhood
-        (a cycle near grazing its section, a steep friction law) needs a smaller step
-        than 1e-2. False: h (with 2h and 4h for the estimate) only.
-    halvings : int
-        The most halvings of h (``adaptive``).
-    map_error : float
-        Absolute accuracy of P's values relative to ``scale`` (e.g. an integrator's
-        rtol), for the round-off part of ``error_estimate``.
-    resonance_tol : float
-        Angle (rad) within which a Neimark-Sacker theta counts as a strong resonance.
+    **options
+        ``adaptive`` (default True: halve h, at most ``halvings`` times, default 10:
+        down to ~1e-5, while the error estimate falls, and keep the step with the
+        least: a map that is smooth only on a small neighbourhood, a cycle near
+        grazing its section or a steep friction law, needs a smaller step than
+        1e-2; False: h, with 2h and 4h for the estimate, only), ``halvings`` (the
+        most halvings of h), ``map_error`` (absolute accuracy of P's values
+        relative to ``scale``, e.g. an integrator's rtol, for the round-off part of
+        ``error_estimate``; default 0), ``resonance_tol`` (angle, rad, within which
+        a Neimark-Sacker theta counts as a strong resonance; default 1e-2).
 
     Returns
     -------
@@ -396,9 +398,13 @@ def map_normal_form(P: Callable[[np.ndarray], np.ndarray], x0, kind=None, *, jac
     ------
     ValueError
         For a bad ``kind``, shapes, or no complex pair at a Neimark-Sacker point.
+    TypeError
+        An unknown keyword.
     RuntimeError
         Where P fails or returns non-finite values.
     """
+    _, kw = take_options("map_normal_form", options, plain=_MAP_NF_PLAIN, solver_fields=())
+    adaptive, halvings, map_error, resonance_tol = kw["adaptive"], kw["halvings"], kw["map_error"], kw["resonance_tol"]
     x0 = np.asarray(x0, dtype=float).ravel()
     m = x0.size
     s = np.ones(m) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (m,)).copy()
