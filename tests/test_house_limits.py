@@ -12,8 +12,10 @@ ROOT = Path(__file__).resolve().parents[1] / "brakelib"
 MAX_LINES = 60
 MAX_PARAMS = 8
 
-#: public functions over MAX_PARAMS today, with their count: they take the integrator's
-#: settings (method, dt, rtol, atol) and the horizons one by one
+#: public functions over MAX_PARAMS today, with their count. flow_and_monodromy takes
+#: the integrator's settings one by one: brakelib.dynamics.solver is built on
+#: integrate.py, so integrate.py cannot take the record without an import cycle
+#: (tests/test_layering.py)
 OVER_PARAMS = {
     "dynamics/integrate.py:flow_and_monodromy": 10,
 }

@@ -125,16 +125,16 @@ def test_the_sections_take_the_record_and_its_shortcuts_alike():
         poincare_section(s, "y", 0.0, n_point=5)
 
 
+def test_the_orbits_refuse_the_solver_fields():
+    from brakelib.dynamics.orbits import periodic_orbit
+
+    with pytest.raises(TypeError, match="unexpected keyword argument 'rtol'"):
+        periodic_orbit(systems.stuart_landau_system(), [1.0, 0.0], "y", rtol=1e-9)
+
+
 def test_simulate_has_no_step_bound():
     import brakelib
     from brakelib.model.equations import simulate
 
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_steps'"):
         simulate(brakelib.fundamental(), 1.0, max_steps=10)
-
-
-def test_the_orbits_refuse_the_solver_fields():
-    from brakelib.dynamics.orbits import periodic_orbit
-
-    with pytest.raises(TypeError, match="unexpected keyword argument 'rtol'"):
-        periodic_orbit(systems.stuart_landau_system(), [1.0, 0.0], "y", rtol=1e-9)

@@ -1,13 +1,21 @@
 """One record of the integrator's settings, and the one place they are decided.
 
-The Lyapunov functions (:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`,
-:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum_system`,
-:func:`~brakelib.dynamics.lyapunov.lyapunov_batch`) take ``solver``, a
-:class:`SolverOptions` (method, fixed or first step, tolerances, minimum step, step
-bound; each None for "the default"), and accept its fields as keyword shortcuts
-(``rtol=1e-9`` is ``solver=SolverOptions(rtol=1e-9)``), merged by
-:func:`take_options`; the other integrating functions still take the fields one by
-one and are to move onto the record the same way. :func:`resolve` turns a record into the scalars the compiled
+The integrating functions take ``solver``, a :class:`SolverOptions` (method, fixed or
+first step, tolerances, minimum step, step bound; each None for "the default"), and
+accept its fields as keyword shortcuts (``rtol=1e-9`` is
+``solver=SolverOptions(rtol=1e-9)``), merged by :func:`take_options`: the Lyapunov
+functions (:mod:`brakelib.dynamics.lyapunov`), the Poincare sections
+(:mod:`brakelib.dynamics.poincare`), the bifurcation diagrams
+and points (:mod:`brakelib.dynamics.bifurcation`), the chaos onset
+(:func:`brakelib.dynamics.onset.chaos_onset`), the brake's simulation
+(:func:`brakelib.model.equations.simulate`) and its sound
+(:func:`brakelib.model.sound.squeal_audio`). The periodic orbits
+(:mod:`brakelib.dynamics.orbits`) keep their own record,
+:class:`~brakelib.dynamics.orbits.OrbitSettings` (its tolerances are the Newton
+solve's as well as the integrator's), and refuse these shortcuts by name;
+:func:`brakelib.dynamics.integrate.flow_and_monodromy` takes its tolerances one by one
+(this module is built on that one, which so cannot import it).
+:func:`resolve` turns a record into the scalars the compiled
 kernels get (:class:`ResolvedSolver`): it alone decides RK4 against DOPRI5, the default
 tolerances, the rescaling of the system's absolute tolerance and the minimum step.
 
