@@ -12,34 +12,12 @@ ROOT = Path(__file__).resolve().parents[1] / "brakelib"
 MAX_LINES = 60
 MAX_PARAMS = 8
 
-#: public functions over MAX_PARAMS today, with their count: they take the integrator's
-#: settings (method, dt, rtol, atol) and the horizons one by one
+#: public functions over MAX_PARAMS today, with their count. flow_and_monodromy takes
+#: the integrator's settings one by one: brakelib.dynamics.solver is built on
+#: integrate.py, so integrate.py cannot take the record without an import cycle
+#: (tests/test_layering.py)
 OVER_PARAMS = {
-    "dynamics/bifurcation.py:bifurcation_diagram": 19,
-    "dynamics/poincare.py:poincare_section_system": 18,
-    "studies/propensity.py:propensity": 17,
-    "studies/maps.py:lyapunov_map": 17,
-    "dynamics/bifurcation.py:bifurcation_point": 17,
-    "dynamics/onset.py:chaos_onset": 16,
-    "model/sound.py:squeal_audio": 13,
-    "dynamics/poincare.py:poincare_section": 13,
-    "dynamics/continuation.py:analyse": 14,  # + method (issue 21: collocation selectable per call)
-    "studies/chaos.py:chaos_outcomes": 12,
-    "dynamics/store.py:sweep_to_store": 12,
-    "dynamics/continuation.py:two_parameter_curve": 12,
-    "design/suppression.py:required_change": 12,
-    "dynamics/sweep.py:sweep": 11,
-    "dynamics/orbits.py:orbit_from_simulation": 11,
-    "design/suppression.py:suppression_table": 11,
-    "model/equations.py:simulate": 10,
-    "dynamics/orbits.py:section_flow": 10,
-    "dynamics/normal_forms.py:map_normal_form": 10,
     "dynamics/integrate.py:flow_and_monodromy": 10,
-    "dynamics/continuation.py:period_doubling_cascade": 10,
-    "dynamics/continuation.py:continue_orbits": 11,  # + method
-    "design/suppression.py:smallest_combined_change": 10,
-    "studies/robust.py:robust_change": 9,
-    "dynamics/orbits.py:periodic_orbit": 10,  # + method
 }
 
 

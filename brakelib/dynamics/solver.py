@@ -1,13 +1,21 @@
 """One record of the integrator's settings, and the one place they are decided.
 
-The Lyapunov functions (:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum`,
-:func:`~brakelib.dynamics.lyapunov.lyapunov_spectrum_system`,
-:func:`~brakelib.dynamics.lyapunov.lyapunov_batch`) take ``solver``, a
-:class:`SolverOptions` (method, fixed or first step, tolerances, minimum step, step
-bound; each None for "the default"), and accept its fields as keyword shortcuts
-(``rtol=1e-9`` is ``solver=SolverOptions(rtol=1e-9)``), merged by
-:func:`take_options`; the other integrating functions still take the fields one by
-one and are to move onto the record the same way. :func:`resolve` turns a record into the scalars the compiled
+The integrating functions take ``solver``, a :class:`SolverOptions` (method, fixed or
+first step, tolerances, minimum step, step bound; each None for "the default"), and
+accept its fields as keyword shortcuts (``rtol=1e-9`` is
+``solver=SolverOptions(rtol=1e-9)``), merged by :func:`take_options`: the Lyapunov
+functions (:mod:`brakelib.dynamics.lyapunov`), the Poincare sections
+(:mod:`brakelib.dynamics.poincare`), the bifurcation diagrams
+and points (:mod:`brakelib.dynamics.bifurcation`), the chaos onset
+(:func:`brakelib.dynamics.onset.chaos_onset`), the brake's simulation
+(:func:`brakelib.model.equations.simulate`) and its sound
+(:func:`brakelib.model.sound.squeal_audio`). The periodic orbits
+(:mod:`brakelib.dynamics.orbits`) keep their own record,
+:class:`~brakelib.dynamics.orbits.OrbitSettings` (its tolerances are the Newton
+solve's as well as the integrator's), and refuse these shortcuts by name;
+:func:`brakelib.dynamics.integrate.flow_and_monodromy` takes its tolerances one by one
+(this module is built on that one, which so cannot import it).
+:func:`resolve` turns a record into the scalars the compiled
 kernels get (:class:`ResolvedSolver`): it alone decides RK4 against DOPRI5, the default
 tolerances, the rescaling of the system's absolute tolerance and the minimum step.
 
@@ -22,7 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
@@ -302,7 +310,8 @@ def _merge(where: str, cls, given, base, shortcuts: Mapping[str, Any]):
 
 
 def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions | None = None, *,
-                 records: Mapping[str, Any] | None = None, plain: Mapping[str, Any] | None = None):
+                 records: Mapping[str, Any] | None = None, plain: Mapping[str, Any] | None = None,
+                 solver_fields: Iterable[str] | None = None):
     """A function's ``solver`` record and its other records, merged with the keyword
     shortcuts in ``options`` (the function's ``**options``): the one helper every
     integrating function uses.
@@ -322,6 +331,9 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
         given by that name in ``options``, its fields as shortcuts.
     plain : mapping, optional
         Other accepted keywords -> their defaults.
+    solver_fields : iterable of str, optional
+        The :class:`SolverOptions` fields the function uses (None: all); another
+        one set, in the record or as a shortcut, is an unknown keyword.
 
     Returns
     -------
@@ -333,7 +345,8 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
     Raises
     ------
     TypeError
-        A keyword none of these accepts (named), or a record of the wrong type.
+        A keyword none of these accepts (named; a solver field outside
+        ``solver_fields`` too), or a record of the wrong type.
     ValueError
         A field given both in its record (differing from the field's default) and
         as a shortcut.
@@ -366,6 +379,9 @@ def take_options(where: str, options: Mapping[str, Any], solver: SolverOptions |
         rest[name] = _merge(where, cls, given, base, {k: v for k, v in shortcuts.items() if v is not None})
     for name, default in (plain or {}).items():
         rest[name] = left.pop(name, default)
+    if solver_fields is not None:
+        left.update({f.name: getattr(rest["solver"], f.name) for f in fields(SolverOptions)
+                     if f.name not in solver_fields and getattr(rest["solver"], f.name) is not None})
     if left:
         raise TypeError(f"{where}() got an unexpected keyword argument {sorted(left)[0]!r}")
     return rest.pop("solver"), rest
