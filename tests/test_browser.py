@@ -409,8 +409,8 @@ API_TABLES = {
     "brakelib.dynamics.solver.SolverOptions": ("method", "dt", "rtol", "atol", "min_step", "max_steps"),
     "brakelib.dynamics.orbits.periodic_orbit": ("system", "guess", "plane", "crossings"),
     "brakelib.dynamics.continuation.continue_equilibria": ("base", "param", "lam_range"),
-    "brakelib.studies.maps.lyapunov_map": ("base", "x_name", "rtol", "store"),
-    "brakelib.dynamics.sweep.sweep": ("func", "grid", "backend", "max_tries"),
+    "brakelib.studies.maps.lyapunov_map": ("base", "x_name", "t_transient", "**options"),
+    "brakelib.dynamics.sweep.sweep": ("func", "grid", "backend", "**options"),
     "brakelib.model.params.Params": ("m_a", "k_H", "mu_s", "unilateral"),
 }
 
