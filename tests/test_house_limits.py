@@ -1,8 +1,7 @@
 """The house's size limits (issue 16): no function body in brakelib longer than 60 lines
 (its docstring not counted) other than the compiled kernels, and no public function with
-more than 8 parameters other than those listed below, which the solver-options record
-is to bring under the limit (the list may only shrink: a new function over the limit,
-or one that grew, fails)."""
+more than 8 parameters other than kernels (the list of exceptions below is empty and may
+only shrink: a new function over the limit fails)."""
 import ast
 from pathlib import Path
 
@@ -12,13 +11,9 @@ ROOT = Path(__file__).resolve().parents[1] / "brakelib"
 MAX_LINES = 60
 MAX_PARAMS = 8
 
-#: public functions over MAX_PARAMS today, with their count. flow_and_monodromy takes
-#: the integrator's settings one by one: brakelib.dynamics.solver is built on
-#: integrate.py, so integrate.py cannot take the record without an import cycle
-#: (tests/test_layering.py)
-OVER_PARAMS = {
-    "dynamics/integrate.py:flow_and_monodromy": 10,
-}
+#: public functions over MAX_PARAMS, with their count: none today (the solver-options
+#: record and keyword shortcuts brought the last under the limit); a new one fails
+OVER_PARAMS: dict[str, int] = {}
 
 
 def _is_kernel(node: ast.FunctionDef) -> bool:

@@ -73,3 +73,5 @@ def test_flow_deterministic_and_bad_input():
         I.flow_and_monodromy(lorenz_rhs, lorenz_jac, [1.0, math.nan, 1.0], LORENZ_P, 1.0)
     with pytest.raises(RuntimeError, match="step count bound"):
         I.flow_and_monodromy(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, 100.0, max_steps=10)
+    with pytest.raises(TypeError, match="'max_step'"):
+        I.flow_and_monodromy(lorenz_rhs, lorenz_jac, [1.0, 1.0, 1.0], LORENZ_P, 1.0, max_step=10)

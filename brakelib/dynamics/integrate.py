@@ -444,8 +444,11 @@ class Flow:
     atol: float
 
 
-def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: float = 1e-12, *,
-                       h0: float | None = None, limit: float = math.inf, max_steps: int | None = None) -> Flow:
+#: The keywords :func:`flow_and_monodromy` takes beyond its tolerances, and their defaults.
+FLOW_OPTIONS = {"h0": None, "limit": math.inf, "max_steps": None}
+
+
+def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: float = 1e-12, **options) -> Flow:
     """The time-T flow of a system and its fundamental matrix (monodromy matrix).
 
     Integrates dy/dt = f(y; p) and the variational equations dPhi/dt = J(y) Phi,
@@ -467,12 +470,13 @@ def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: flo
         End time, > 0, in the system's time unit (s for the brake).
     rtol, atol : float
         Tolerances of the error norm: 1e-15 <= rtol < 1, atol >= 0 (state units).
-    h0 : float, optional
-        First trial step, in the system's time unit (default :func:`initial_step`).
-    limit : float
-        Blow-up bound on |y| (default no bound).
-    max_steps : int, optional
-        Bound on accepted steps (default :data:`brakelib.dynamics.budget.MAX_STEPS`).
+    **options
+        ``h0`` (first trial step, in the system's time unit; default
+        :func:`initial_step`), ``limit`` (blow-up bound on |y|; default no bound),
+        ``max_steps`` (bound on accepted steps; default
+        :data:`brakelib.dynamics.budget.MAX_STEPS`): :data:`FLOW_OPTIONS`. This
+        engine sits below :mod:`brakelib.dynamics.solver` (which builds on it), so it
+        takes its tolerances as numbers rather than a ``SolverOptions``.
 
     Returns
     -------
@@ -485,6 +489,8 @@ def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: flo
     ValueError
         ``y0`` empty or not finite, ``T`` not finite and > 0, a tolerance out of
         range, or ``h0`` not a step that advances time within ``T``.
+    TypeError
+        A keyword other than those of :data:`FLOW_OPTIONS` (named).
     RuntimeError
         The integration diverged, the step fell below 1e-14 T, or ``max_steps``
         was reached.
@@ -507,6 +513,10 @@ def flow_and_monodromy(rhs, jac, y0, p, T: float, rtol: float = 1e-10, atol: flo
     """
     from brakelib.dynamics import budget
 
+    unknown = sorted(set(options) - set(FLOW_OPTIONS))
+    if unknown:
+        raise TypeError(f"flow_and_monodromy() got an unexpected keyword argument {unknown[0]!r}")
+    h0, limit, max_steps = (options.get(k, v) for k, v in FLOW_OPTIONS.items())
     y0 = np.array(y0, dtype=float).ravel()
     n = y0.size
     if n < 1 or not np.all(np.isfinite(y0)):
