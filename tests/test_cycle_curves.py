@@ -428,25 +428,27 @@ def test_auto07p_cross_check_of_a_pd_curve(tmp_path):
 
 @njit(cache=True)
 def torus_rhs(y, p, out):
-    X, Yc = y[0], y[1]
-    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
-    r2, c2 = xi * xi + eta * eta, X * X + Yc * Yc
-    out[0] = -Yc + X * (1 - c2)
-    out[1] = X + Yc * (1 - c2)
-    out[2] = (p[0] - r2) * xi - p[1] * eta + 0.5 * out[0]
-    out[3] = p[1] * xi + (p[0] - r2) * eta + 0.5 * out[1]
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    r2 = xi * xi + eta * eta
+    _suspension_rhs(y, out, (p[0] - r2) * xi - p[1] * eta, p[1] * xi + (p[0] - r2) * eta)
 
 
 @njit(cache=True)
 def torus_jac(y, p, J):
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    _rotating_plane_jacobian(y, J, xi, eta, p[1], p[0] - (xi * xi + eta * eta), -2.0)
+
+
+@njit(cache=True)
+def _rotating_plane_jacobian(y, J, xi, eta, omega, f, g):
+    """The stored Jacobian (rows and columns X, Y, R, Z) of the clock and a normal plane
+    w' = (f(|w|^2) + i omega) w, with f and g = 2 f'(|w|^2) at the point."""
     K = np.zeros((4, 4))
     _clock_jacobian(y[0], y[1], K)
-    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
-    r2 = xi * xi + eta * eta
-    K[2, 2] = p[0] - r2 - 2 * xi * xi
-    K[2, 3] = -p[1] - 2 * xi * eta
-    K[3, 2] = p[1] - 2 * xi * eta
-    K[3, 3] = p[0] - r2 - 2 * eta * eta
+    K[2, 2] = f + g * xi * xi
+    K[2, 3] = -omega + g * xi * eta
+    K[3, 2] = omega + g * xi * eta
+    K[3, 3] = f + g * eta * eta
     _stored_jacobian(K, J)
 
 
@@ -495,30 +497,19 @@ def test_ns_curve_of_the_torus_suspension_is_exact():
 
 @njit(cache=True)
 def chenciner_rhs(y, p, out):
-    X, Yc = y[0], y[1]
-    xi, eta = y[2] - 0.5 * X, y[3] - 0.5 * Yc
-    r2, c2 = xi * xi + eta * eta, X * X + Yc * Yc
+    xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
+    r2 = xi * xi + eta * eta
     f = p[0] + p[2] * r2 - r2 * r2
-    out[0] = -Yc + X * (1 - c2)
-    out[1] = X + Yc * (1 - c2)
-    out[2] = f * xi - p[1] * eta + 0.5 * out[0]
-    out[3] = p[1] * xi + f * eta + 0.5 * out[1]
+    _suspension_rhs(y, out, f * xi - p[1] * eta, p[1] * xi + f * eta)
     out[4] = p[3] * y[4] - y[4] ** 3
 
 
 @njit(cache=True)
 def chenciner_jac(y, p, J):
-    K = np.zeros((4, 4))
-    _clock_jacobian(y[0], y[1], K)
     xi, eta = y[2] - 0.5 * y[0], y[3] - 0.5 * y[1]
     r2 = xi * xi + eta * eta
-    f, g = p[0] + p[2] * r2 - r2 * r2, 2 * (p[2] - 2 * r2)
-    K[2, 2] = f + g * xi * xi
-    K[2, 3] = -p[1] + g * xi * eta
-    K[3, 2] = p[1] + g * xi * eta
-    K[3, 3] = f + g * eta * eta
     J[:, :] = 0.0
-    _stored_jacobian(K, J)
+    _rotating_plane_jacobian(y, J, xi, eta, p[1], p[0] + p[2] * r2 - r2 * r2, 2 * (p[2] - 2 * r2))
     J[4, 4] = p[3] - 3 * y[4] ** 2
 
 
