@@ -215,23 +215,22 @@ def _curves_html(page: _Page, a: BrakeAnalysis, name: str) -> dict:
     head = f"<h2>7b. Curves in (mu_s, {html.escape(param)}) and their codimension-two points</h2>"
     rows = []
     for c in a.curves:
-        kind = getattr(c, "kind", "HB")
         found = "; ".join(f"{sp.type} ({sp.name}) at mu_s = {_fmt(sp.a, 6)}, {param} = {_fmt(sp.b)}"
                           for sp in c.special) or "none"
-        rows.append((f"{plotting.CURVE_NAMES[kind]} ({len(c.points)} points, {param} {_fmt(c.b.min())}.."
+        rows.append((f"{plotting.CURVE_NAMES[c.kind]} ({len(c.points)} points, {param} {_fmt(c.b.min())}.."
                      f"{_fmt(c.b.max())}; ends: {c.stop[0]}, {c.stop[1]})", found))
     rows += [("not continued", why) for why in a.curves_failed]
     page.add(head + (page.table(rows) if rows else "<p>no curve: no special point to start from</p>"))
     if a.curves:
         fig = plotting.continued_curves(a.curves, title=f"{name}: curves in (mu_s, {param})")
         fig.axes[0].set_xlim(lo, hi)
-        data = {f"{getattr(c, 'kind', 'HB').lower()}_{k}": v for c in a.curves for k, v in ((param, c.b), ("mu_s", c.a))}
+        data = {f"{c.kind.lower()}_{k}": v for c in a.curves for k, v in ((param, c.b), ("mu_s", c.a))}
         page.figure(fig, "curves", f"The Hopf curve and the first fold-of-cycles, period-doubling and "
                     f"Neimark-Sacker curves of the cycles in section 7, continued in mu_s and {param} = "
                     f"{_fmt(lo)}..{_fmt(hi)}: look for the stars, the codimension-two points where a curve's "
                     "bifurcation changes character or meets another.", data)
     return {"computed": True, "param": param, "range": [lo, hi], "failed": list(a.curves_failed),
-            "curves": [{"kind": getattr(c, "kind", "HB"), "n_points": len(c.points), "stop": list(c.stop),
+            "curves": [{"kind": c.kind, "n_points": len(c.points), "stop": list(c.stop),
                         "special": [sp.as_dict() for sp in c.special]} for c in a.curves]}
 
 

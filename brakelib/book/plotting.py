@@ -883,7 +883,7 @@ def continued_curves(curves, title: str = ""):
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for i, c in enumerate(curves):
         ax.plot(c.b, c.a, ["-", "--", "-.", ":"][i % 4], color=f"C{i}",
-                label=CURVE_NAMES[getattr(c, "kind", "HB")] + " (continued)")
+                label=CURVE_NAMES[c.kind] + " (continued)")
     _mark_points(ax, [(sp.b, sp.a, f"{sp.type}: {sp.name}") for c in curves for sp in c.special])
     a_name, b_name = curves[0].params
     ax.set_xlabel(label(b_name))

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, ClassVar
 
 import numpy as np
 
@@ -166,8 +166,10 @@ class HopfCurve:
     ``points`` in arclength order (:class:`CurvePoint`), the codimension-two points
     found on it (``special``, :class:`Codim2Point`) and why each end stopped
     (``stop``: "end of range", "max_points", "no convergence", "stalled"); ``a``,
-    ``b``, ``omega``, ``l1`` as arrays."""
+    ``b``, ``omega``, ``l1`` as arrays; ``kind`` "HB", as a
+    :class:`~brakelib.dynamics.cycle_curves.CycleCurve` names its own."""
 
+    kind: ClassVar[str] = "HB"
     params: tuple[str, str]
     points: list[CurvePoint]
     special: list[Codim2Point]
